@@ -1,0 +1,44 @@
+// Line of sight (SPEC 5). Occlusion queries against one triangle mesh, built once. Two
+// implementations behind one interface: Embree 3 (the product) and brute force (the test oracle).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "sightline/mesh/mesh.hpp"
+
+namespace sightline {
+
+struct RayCasterOptions {
+  /// m; a segment ending at a surface point is shortened by this at its target end, so the
+  /// point's own triangle does not occlude it. 0 = automatic: 1e-5 x the mesh bounding-box
+  /// diagonal (2 um on a 200 mm part; thin walls of 0.1 mm stay opaque).
+  double end_tolerance = 0.0;
+  [[nodiscard]] std::string validate() const;
+};
+
+/// Thread-safe for concurrent calls; each call is processed on the calling thread.
+class RayCaster {
+ public:
+  virtual ~RayCaster() = default;
+  /// hidden[i] = 1 iff the segment from `origin` to targets[i] (shortened by end_tolerance at the
+  /// target) intersects a triangle, else 0. Sizes of targets and hidden must match.
+  virtual void occluded(const Vec3& origin, std::span<const Vec3> targets,
+                        std::span<std::uint8_t> hidden) const = 0;
+  /// Same with one origin per segment.
+  virtual void occluded(std::span<const Vec3> origins, std::span<const Vec3> targets,
+                        std::span<std::uint8_t> hidden) const = 0;
+  [[nodiscard]] virtual double end_tolerance() const = 0;
+  [[nodiscard]] virtual std::string name() const = 0;
+};
+
+/// Embree 3 scene (one BVH, robust build), packets of 16 rays. Throws Error when Embree fails.
+std::unique_ptr<RayCaster> make_embree_caster(const TriangleMesh& mesh,
+                                              const RayCasterOptions& options = {});
+/// Every segment against every triangle (Moller-Trumbore in double precision). Slow; for tests.
+std::unique_ptr<RayCaster> make_brute_force_caster(const TriangleMesh& mesh,
+                                                   const RayCasterOptions& options = {});
+
+}  // namespace sightline

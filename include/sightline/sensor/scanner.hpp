@@ -1,0 +1,94 @@
+// The scanner model (SPEC 4, paper II-B1): pinhole devices (a projector and cameras) rigidly
+// mounted in the scanner frame, and the per-point visibility tests short of line of sight.
+// Scanner frame: origin at the projector's focal point, +z its optical axis towards the scene,
+// +x along the stereo baseline, +y = z x x.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sightline/core/geometry.hpp"
+
+namespace sightline {
+
+/// A pinhole device's view frustum. Angles are full angles in radians, depths along the device's
+/// own optical axis in metres.
+struct Frustum {
+  double fov_x = 0.0;   ///< horizontal full field of view (rad), about the device x axis spread
+  double fov_y = 0.0;   ///< vertical full field of view (rad)
+  double z_near = 0.0;  ///< m, start of the depth of field
+  double z_far = 0.0;   ///< m, end of the depth of field
+  int res_x = 0;        ///< pixels along x
+  int res_y = 0;        ///< pixels along y
+  /// min(fov_x / res_x, fov_y / res_y): the finest angle one pixel subtends (rad).
+  [[nodiscard]] double angular_resolution() const;
+  [[nodiscard]] std::string validate() const;  ///< empty when valid
+};
+
+struct Device {
+  std::string name;  ///< "projector", "camera_left", ...
+  Pose pose;         ///< T_scanner_device
+  Frustum frustum;
+};
+
+enum class CameraFusion {
+  kAny,  ///< a point needs at least one camera (structured light with a projector)
+  kAll,  ///< a point needs every camera (a passive stereo pair)
+};
+
+/// The measurement specification a view must meet.
+struct MeasurementSpec {
+  double delta_max = 1e-3;                        ///< m, largest allowed point spacing
+  double theta_max = 70.0 * 3.14159265358979 / 180;  ///< rad, largest incidence angle
+  [[nodiscard]] std::string validate() const;
+};
+
+/// Why a point fails (or passes) a device's geometric tests.
+enum class PointCheck : std::uint8_t {
+  kVisible = 0,  ///< passes frustum, incidence and resolution (line of sight not yet tested)
+  kTooNear,
+  kTooFar,
+  kOutsideFovX,
+  kOutsideFovY,
+  kIncidence,   ///< angle(n, o - p) >= theta_max (also back faces)
+  kResolution,  ///< |p - o| * dphi / cos(theta) > delta_max
+};
+
+/// A scanner: visibility v = v_projector AND fuse(v_camera...), every term including its own line
+/// of sight. Without a projector, v = fuse(v_camera...).
+struct ScannerModel {
+  std::string name;
+  std::optional<Device> projector;
+  std::vector<Device> cameras;
+  CameraFusion fusion = CameraFusion::kAny;
+  double delta_min = 0.0;  ///< m, finest spacing the sensor resolves (specs below it are refused)
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid
+  /// All devices, projector first.
+  [[nodiscard]] std::vector<const Device*> devices() const;
+  /// The working range of the scanner origin as seen from a point: the depth of field of the
+  /// projector (or first camera) frustum.
+  [[nodiscard]] const Frustum& reference_frustum() const;
+
+  /// The Gocator 3520 (paper Table I): projector + two cameras, baseline 180 mm, vergence 14 deg.
+  static ScannerModel gocator3520();
+  /// Builds the structured-light layout: projector at the origin, cameras at (+-b/2, 0, 0), each
+  /// turned about its own y axis by `vergence` towards the projector axis.
+  static ScannerModel structured_light(std::string name, const Frustum& frustum, double baseline,
+                                       double vergence, double delta_min);
+};
+
+/// Tests frustum, incidence and resolution of surface point p (unit normal n) for one device at
+/// world pose T_world_device. Returns the first failing test in the order of PointCheck.
+PointCheck check_point(const Frustum& frustum, const Pose& world_T_device, const Vec3& p,
+                       const Vec3& n, const MeasurementSpec& spec);
+
+/// A scanner from a YAML file (format in docs/sensors.md); throws Error "FILE: problem" when the
+/// file does not parse or the sensor is invalid.
+ScannerModel load_scanner_yaml(const std::filesystem::path& path);
+/// "gocator3520" or a YAML path.
+ScannerModel scanner_by_name_or_file(const std::string& name_or_path);
+
+}  // namespace sightline

@@ -1,0 +1,52 @@
+// Dense simulation (SPEC 5, 6): which surface points each scanner pose measures.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sightline/raycast/ray_caster.hpp"
+#include "sightline/sampling/surface_points.hpp"
+#include "sightline/sensor/scanner.hpp"
+#include "sightline/visibility/visibility_matrix.hpp"
+
+namespace sightline {
+
+struct SimulationOptions {
+  MeasurementSpec spec;
+  int threads = 0;  ///< 0 = all; results do not depend on it
+  [[nodiscard]] std::string validate() const { return spec.validate(); }
+};
+
+struct SimulationResult {
+  VisibilityMatrix visibility;               ///< points x views
+  std::vector<std::size_t> visible_counts;   ///< per view
+  std::size_t candidates = 0;  ///< point-device pairs that passed frustum/incidence/resolution
+  std::size_t rays_cast = 0;   ///< occlusion queries issued
+  double seconds = 0.0;
+};
+
+/// Points and their spatial index, built once per part; reused across simulate_views calls.
+class SimulationScene {
+ public:
+  SimulationScene(const SurfacePoints& points, const RayCaster& caster);
+  ~SimulationScene();
+  SimulationScene(SimulationScene&&) noexcept;
+  SimulationScene& operator=(SimulationScene&&) noexcept;
+  [[nodiscard]] const SurfacePoints& points() const;
+  [[nodiscard]] const RayCaster& caster() const;
+  /// Indices of points within `radius` of `center`, ascending.
+  void points_in_sphere(const Vec3& center, double radius, std::vector<std::uint32_t>& out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Simulates each view (T_part_scanner) against all points of the scene: a point is measured iff
+/// the scanner's fusion of its devices' tests, each with line of sight, holds.
+SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
+                                std::span<const Pose> views, const SimulationOptions& options);
+
+}  // namespace sightline

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The main job on a bundled example: set-up, then plan the generated example part and print the
+# summary. Outputs go to out/demo/.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/scripts/setup.sh"
+bin="$root/build/release/apps/sightline/sightline"
+out="$root/out/demo"
+mkdir -p "$out"
+"$bin" example --shape cup -o "$out/cup.ply"
+"$bin" inspect "$out/cup.ply" --units m
+"$bin" sample "$out/cup.ply" --units m --delta 1mm -o "$out/points.ply"
+"$bin" simulate "$out/cup.ply" --units m --views "$root/data/examples/cup_views.json" --delta 1mm
+echo "demo: outputs in $out" >&2
