@@ -1,4 +1,7 @@
-add_executable(sightline main.cpp)
-target_link_libraries(sightline PRIVATE sightline_core sightline_io CLI11::CLI11 nlohmann_json::nlohmann_json
-                                        sightline_warnings)
+# The command line. CLI11 is confined to main.cpp (slow to compile).
+add_executable(sightline main.cpp commands.cpp bench.cpp report.cpp plot.cpp)
+target_link_libraries(sightline PRIVATE sightline_planner sightline_io sightline_mesh sightline_sampling
+                                        sightline_sensor sightline_raycast sightline_visibility
+                                        CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                                        PkgConfig::STB sightline_warnings)
 target_compile_definitions(sightline PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,115 @@
+// sightline: the command line. Parsing only (CLI11 lives in this one translation unit); the work
+// is in commands.cpp and the library.
 #include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+
+using namespace sightline::cli;
+
+namespace {
+
+void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner_options) {
+  cmd->add_flag("--json", c.json, "Print a machine-readable summary on stdout");
+  cmd->add_flag("-q,--quiet", c.quiet, "No progress on stderr");
+  cmd->add_option("--threads", c.threads, "Worker threads (0 = all cores); results do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", c.seed, "Seed of every randomized step");
+  if (mesh_options) {
+    cmd->add_option("--units", c.units, "Units of the mesh file's coordinates")
+        ->check(CLI::IsMember({"mm", "m"}));
+    cmd->add_option("--fit", c.fit,
+                    "Scale so the longest bounding-box side is LENGTH, centred at the origin "
+                    "(e.g. 200mm)");
+    cmd->add_flag("--orient", c.orient, "Repair inconsistent triangle winding");
+  }
+  if (scanner_options) {
+    cmd->add_option("--sensor", c.sensor, "Scanner: gocator3520 or a YAML file (docs/sensors.md)");
+    cmd->add_option("--delta", c.delta, "delta_max, the largest allowed point spacing (e.g. 1mm)");
+    cmd->add_option("--theta-max", c.theta_max, "Largest incidence angle (e.g. 70deg)");
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"Sightline"};
-  CLI11_PARSE(app, argc, argv);
+  CLI::App app{
+      "Sightline: view planning for robot-held 3-D scanners (sparse sampling-based view planning)"};
+  app.set_version_flag("--version", std::string("sightline ") + SIGHTLINE_VERSION);
+  app.require_subcommand(1);
+  CommonOptions common;
+
+  std::string mesh, output, views;
+  auto* inspect = app.add_subcommand("inspect", "Load a mesh and report its statistics");
+  inspect->add_option("mesh", mesh, "Mesh file (PLY, OBJ, STL, OFF)")->required();
+  add_common(inspect, common, true, false);
+
+  auto* sample = app.add_subcommand("sample", "Uniform surface points (Poisson disk at delta_max)");
+  sample->add_option("mesh", mesh, "Mesh file")->required();
+  sample->add_option("-o,--output", output, "Output PLY point cloud with normals")->required();
+  add_common(sample, common, true, true);
+
+  auto* simulate = app.add_subcommand("simulate", "Simulate scanner poses against the surface");
+  simulate->add_option("mesh", mesh, "Mesh file")->required();
+  simulate->add_option("--views", views, "Views JSON (docs/plan-format.md)")->required();
+  add_common(simulate, common, true, true);
+
+  PlanCommandOptions plan;
+  auto* plan_cmd = app.add_subcommand("plan", "Plan viewpoints for a part");
+  plan_cmd->add_option("mesh", mesh, "Mesh file")->required();
+  plan_cmd->add_option("-o,--output", plan.output, "Plan file (JSON, docs/plan-format.md)");
+  plan_cmd->add_option("--method", plan.method, "Viewpoint generator")
+      ->check(CLI::IsMember({"sparse", "offset-dof", "potential-field"}));
+  plan_cmd->add_option("--kappa", plan.kappa, "Fraction of points in the sparse subset")
+      ->check(CLI::Range(1e-6, 1.0));
+  plan_cmd->add_option("--min-cov", plan.min_cov, "Covers each sparse point needs (Algorithm 5)")
+      ->check(CLI::Range(1.0, 1e6));
+  plan_cmd->add_option("--delta-d", plan.delta_d, "Spatial bin size (default: eq. 3)");
+  plan_cmd->add_option("--delta-beta", plan.delta_beta, "Orientation bin size (default: min FOV / 4)");
+  plan_cmd->add_option("--refine", plan.refine_steps,
+                       "Greedy views refined by pose perturbation (0 = off, the paper's method)")
+      ->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
+      ->check(CLI::PositiveNumber);
+  add_common(plan_cmd, common, true, true);
+
+  BenchCommandOptions bench;
+  auto* bench_cmd = app.add_subcommand(
+      "bench", "The paper's benchmark (Table II): every model x method x run in one process");
+  bench_cmd->add_option("--models", bench.models_dir, "Folder of meshes")->required();
+  bench_cmd->add_option("--only", bench.only_models, "Model file names to keep (default: all)")
+      ->delimiter(',');
+  bench_cmd->add_option("--methods", bench.methods, "Methods, comma separated")->delimiter(',');
+  bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
+  bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
+  bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
+  bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
+  bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");
+  add_common(bench_cmd, common, false, true);
+
+  std::string shape = "cup";
+  auto* example = app.add_subcommand("example", "Write a generated example part (mm)");
+  example->add_option("--shape", shape, "Shape")->check(CLI::IsMember({"cup", "sphere", "cavity-box"}));
+  example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*inspect) return run_inspect(common, mesh);
+    if (*sample) return run_sample(common, mesh, output);
+    if (*simulate) return run_simulate(common, mesh, views);
+    if (*plan_cmd) return run_plan(common, mesh, plan);
+    if (*bench_cmd) return run_bench(common, bench);
+    if (*example) return run_example(shape, output);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sightline: error: %s\n", e.what());
+    return 1;
+  }
   return 0;
 }

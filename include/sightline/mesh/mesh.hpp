@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "sightline/core/geometry.hpp"
@@ -31,8 +32,10 @@ struct TriangleMesh {
 
   /// Appends other's triangles (re-indexed).
   void append(const TriangleMesh& other);
-  /// Applies p -> scale * p + offset to all vertices.
+  /// Applies p -> scale * p + offset to all vertices. A negative scale (a point reflection) also
+  /// reverses the winding, so outward normals stay outward.
   void transform(double scale, const Vec3& offset);
+  /// Applies p -> pose.apply(p) (rigid: winding and areas unchanged).
   void transform(const Pose& pose);
 };
 

@@ -4,6 +4,8 @@
 // +x along the stereo baseline, +y = z x x.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -40,7 +42,7 @@ enum class CameraFusion {
 
 /// The measurement specification a view must meet.
 struct MeasurementSpec {
-  double delta_max = 1e-3;                        ///< m, largest allowed point spacing
+  double delta_max = 1e-3;                           ///< m, largest allowed point spacing
   double theta_max = 70.0 * 3.14159265358979 / 180;  ///< rad, largest incidence angle
   [[nodiscard]] std::string validate() const;
 };
@@ -85,10 +87,45 @@ struct ScannerModel {
 PointCheck check_point(const Frustum& frustum, const Pose& world_T_device, const Vec3& p,
                        const Vec3& n, const MeasurementSpec& spec);
 
+/// check_point with everything that depends only on the device and the spec computed once: the
+/// form the simulation uses in its inner loop (same tests, same order, same results).
+class PreparedDevice {
+ public:
+  PreparedDevice(const Frustum& frustum, const Pose& world_T_device, const MeasurementSpec& spec);
+  [[nodiscard]] const Vec3& origin() const { return origin_; }
+  [[nodiscard]] PointCheck check(const Vec3& p, const Vec3& n) const {
+    const Vec3 d = p - origin_;  // o -> p
+    const double qz = rt_.row(2).dot(d);
+    if (qz < z_near_) return PointCheck::kTooNear;
+    if (qz > z_far_) return PointCheck::kTooFar;
+    // |atan(q_x / q_z)| <= fov_x / 2  <=>  |q_x| <= q_z tan(fov_x / 2), as q_z > 0 here.
+    if (std::abs(rt_.row(0).dot(d)) > qz * tan_half_x_) return PointCheck::kOutsideFovX;
+    if (std::abs(rt_.row(1).dot(d)) > qz * tan_half_y_) return PointCheck::kOutsideFovY;
+    const double dist = d.norm();
+    const double cos_theta = -n.dot(d) / dist;  // cos angle(n, o - p)
+    // theta < theta_max <=> cos(theta) > cos(theta_max); back faces have cos(theta) <= 0.
+    if (!(cos_theta > cos_theta_max_) || cos_theta <= 0.0) return PointCheck::kIncidence;
+    // delta_p = dist * dphi / cos(theta) <= delta_max.
+    if (dist * dphi_ / cos_theta > delta_max_) return PointCheck::kResolution;
+    return PointCheck::kVisible;
+  }
+
+ private:
+  Mat3 rt_;  // R^T: world -> device axes
+  Vec3 origin_;
+  double z_near_, z_far_, tan_half_x_, tan_half_y_, cos_theta_max_, dphi_, delta_max_;
+};
+
+/// A short word for a PointCheck value ("visible", "too near", ...), for messages and reports.
+const char* to_string(PointCheck check);
+
 /// A scanner from a YAML file (format in docs/sensors.md); throws Error "FILE: problem" when the
 /// file does not parse or the sensor is invalid.
 ScannerModel load_scanner_yaml(const std::filesystem::path& path);
-/// "gocator3520" or a YAML path.
+/// "gocator3520" or a YAML path; an unknown name that is not a file throws Error listing the
+/// presets.
 ScannerModel scanner_by_name_or_file(const std::string& name_or_path);
+/// Names of the built-in presets ("gocator3520").
+std::vector<std::string> scanner_presets();
 
 }  // namespace sightline

@@ -20,16 +20,19 @@ struct SimulationOptions {
 };
 
 struct SimulationResult {
-  VisibilityMatrix visibility;               ///< points x views
-  std::vector<std::size_t> visible_counts;   ///< per view
+  VisibilityMatrix visibility;              ///< points x views
+  std::vector<std::size_t> visible_counts;  ///< per view
   std::size_t candidates = 0;  ///< point-device pairs that passed frustum/incidence/resolution
   std::size_t rays_cast = 0;   ///< occlusion queries issued
   double seconds = 0.0;
 };
 
 /// Points and their spatial index, built once per part; reused across simulate_views calls.
+/// Keeps a copy of the points and a reference to the caster, which must outlive the scene.
 class SimulationScene {
  public:
+  struct Impl;  ///< opaque; defined in simulation.cpp
+
   SimulationScene(const SurfacePoints& points, const RayCaster& caster);
   ~SimulationScene();
   SimulationScene(SimulationScene&&) noexcept;
@@ -38,14 +41,20 @@ class SimulationScene {
   [[nodiscard]] const RayCaster& caster() const;
   /// Indices of points within `radius` of `center`, ascending.
   void points_in_sphere(const Vec3& center, double radius, std::vector<std::uint32_t>& out) const;
+  [[nodiscard]] const Impl& impl() const { return *impl_; }
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
 /// Simulates each view (T_part_scanner) against all points of the scene: a point is measured iff
-/// the scanner's fusion of its devices' tests, each with line of sight, holds.
+/// the scanner's fusion of its devices' tests, each with line of sight, holds. Column j of the
+/// result is view j whatever options.threads is. Throws Error when the options or the scanner are
+/// invalid, or options.spec.delta_max < scanner.delta_min. Statistics: `candidates` counts the
+/// point-device pairs that passed the cheap tests among those evaluated (a camera is not evaluated
+/// for a point the projector already rejects); `rays_cast` the line-of-sight segments, cast only
+/// where they can change the outcome (projector for points some camera may see; a camera under
+/// fusion any only for points no earlier camera saw).
 SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
                                 std::span<const Pose> views, const SimulationOptions& options);
 

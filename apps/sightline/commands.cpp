@@ -1,0 +1,270 @@
+#include "commands.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include <fmt/core.h>
+
+#include "sightline/core/error.hpp"
+#include "sightline/core/units.hpp"
+#include "sightline/io/atomic_file.hpp"
+#include "sightline/io/points_ply.hpp"
+#include "sightline/io/views_json.hpp"
+#include "sightline/mesh/mesh_io.hpp"
+#include "sightline/mesh/shapes.hpp"
+#include "sightline/planner/view_planner.hpp"
+#include "sightline/raycast/ray_caster.hpp"
+#include "sightline/sampling/surface_points.hpp"
+#include "sightline/sensor/scanner.hpp"
+#include "sightline/visibility/simulation.hpp"
+#include "report.hpp"
+
+namespace sightline::cli {
+namespace {
+
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet) {}
+  template <typename... A>
+  void say(fmt::format_string<A...> f, A&&... a) const {
+    if (quiet_) return;
+    std::fputs(("[sightline] " + fmt::format(f, std::forward<A>(a)...) + "\n").c_str(), stderr);
+  }
+
+ private:
+  bool quiet_;
+};
+
+MeshLoadOptions mesh_options(const CommonOptions& c) {
+  MeshLoadOptions o;
+  o.units = c.units == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
+  o.fit_length = c.fit.empty() ? 0.0 : parse_length(c.fit);
+  o.orient = c.orient;
+  if (auto why = o.validate(); !why.empty()) throw Error(why);
+  return o;
+}
+
+MeasurementSpec measurement_spec(const CommonOptions& c, const ScannerModel& scanner) {
+  MeasurementSpec spec;
+  spec.delta_max = parse_length(c.delta);
+  spec.theta_max = parse_angle(c.theta_max);
+  if (auto why = spec.validate(); !why.empty()) throw Error(why);
+  if (spec.delta_max < scanner.delta_min) {
+    throw Error(fmt::format(
+        "no plan: delta_max {:.4g} mm is finer than the {:.4g} mm the sensor '{}' resolves",
+        spec.delta_max * 1e3, scanner.delta_min * 1e3, scanner.name));
+  }
+  return spec;
+}
+
+void print_json(const json& j) { std::cout << j.dump(2) << std::endl; }
+
+}  // namespace
+
+json mesh_stats_json(const MeshStatistics& s) {
+  return json{{"vertices", s.vertices},
+              {"triangles", s.triangles},
+              {"input_triangles", s.input_triangles},
+              {"degenerate_dropped", s.degenerate_dropped},
+              {"duplicates_dropped", s.duplicates_dropped},
+              {"boundary_edges", s.boundary_edges},
+              {"non_manifold_edges", s.non_manifold_edges},
+              {"components", s.components},
+              {"inconsistent_edges", s.inconsistent_edges},
+              {"flipped_triangles", s.flipped_triangles},
+              {"area_m2", s.area},
+              {"bbox_min_m", {s.bounds.min.x(), s.bounds.min.y(), s.bounds.min.z()}},
+              {"bbox_max_m", {s.bounds.max.x(), s.bounds.max.y(), s.bounds.max.z()}},
+              {"scale_applied", s.scale_applied},
+              {"format", s.format},
+              {"reader", s.reader}};
+}
+
+int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
+  const auto t0 = Clock::now();
+  const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
+  const MeshStatistics& s = loaded.stats;
+  json j = mesh_stats_json(s);
+  j["file"] = mesh_path;
+  j["seconds"] = since(t0);
+  if (common.json) {
+    print_json(j);
+  } else {
+    const Vec3 size = s.bounds.size() * 1e3;
+    std::cout << fmt::format(
+        "{}: {} vertices, {} triangles ({} read, {} degenerate and {} duplicate dropped)\n"
+        "  area {:.6g} mm^2, bounding box {:.4g} x {:.4g} x {:.4g} mm\n"
+        "  {} boundary edges, {} non-manifold edges, {} components, {} inconsistently wound "
+        "edges{}\n",
+        mesh_path, s.vertices, s.triangles, s.input_triangles, s.degenerate_dropped,
+        s.duplicates_dropped, s.area * 1e6, size.x(), size.y(), size.z(), s.boundary_edges,
+        s.non_manifold_edges, s.components, s.inconsistent_edges,
+        s.flipped_triangles ? fmt::format(" ({} triangles flipped)", s.flipped_triangles) : "");
+    if (s.inconsistent_edges > 0 && !common.orient) {
+      std::cout << "  warning: inconsistent winding gives wrong normals; --orient repairs it\n";
+    }
+  }
+  return 0;
+}
+
+SurfacePoints sample_points(const CommonOptions& common, const TriangleMesh& mesh, double delta,
+                            const Progress& progress, double* seconds) {
+  SamplingOptions so;
+  so.delta_max = delta;
+  so.seed = common.seed;
+  so.threads = common.threads;
+  if (auto why = so.validate(); !why.empty()) throw Error(why);
+  SamplingResult r = sample_surface(mesh, so);
+  progress.say("sampled {} surface points at {:.3g} mm from {} Monte Carlo samples ({:.3f} s)",
+               r.points.size(), delta * 1e3, r.monte_carlo_samples, r.seconds);
+  if (seconds) *seconds = r.seconds;
+  return std::move(r.points);
+}
+
+int run_sample(const CommonOptions& common, const std::string& mesh_path, const std::string& output) {
+  Progress progress(common.quiet);
+  const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
+  progress.say("loaded {} ({} triangles)", mesh_path, loaded.mesh.num_triangles());
+  const double delta = parse_length(common.delta);
+  double seconds = 0;
+  const SurfacePoints pts = sample_points(common, loaded.mesh, delta, progress, &seconds);
+  io::write_points_ply(output, pts);
+  progress.say("wrote {}", output);
+  if (common.json) {
+    print_json(json{{"file", mesh_path},
+                    {"output", output},
+                    {"points", pts.size()},
+                    {"delta_max_m", delta},
+                    {"area_m2", loaded.stats.area},
+                    {"target_points", std::llround(loaded.stats.area / (delta * delta))},
+                    {"seed", common.seed},
+                    {"seconds", seconds}});
+  }
+  return 0;
+}
+
+int run_simulate(const CommonOptions& common, const std::string& mesh_path, const std::string& views_path) {
+  Progress progress(common.quiet);
+  const std::vector<Pose> views = io::read_views_json(views_path);
+  const ScannerModel scanner = scanner_by_name_or_file(common.sensor);
+  const MeasurementSpec spec = measurement_spec(common, scanner);
+  const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
+  const SurfacePoints pts = sample_points(common, loaded.mesh, spec.delta_max, progress, nullptr);
+  const auto caster = make_embree_caster(loaded.mesh);
+  const SimulationScene scene(pts, *caster);
+  SimulationOptions so;
+  so.spec = spec;
+  so.threads = common.threads;
+  const SimulationResult sim = simulate_views(scene, scanner, views, so);
+  const double coverage = sim.visibility.total_coverage();
+  progress.say("simulated {} views: union coverage {:.4f}, {} rays ({:.4f} s)", views.size(), coverage,
+               sim.rays_cast, sim.seconds);
+  if (common.json) {
+    json per_view = json::array();
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      per_view.push_back({{"index", v},
+                          {"visible", sim.visible_counts[v]},
+                          {"coverage", pts.size() ? double(sim.visible_counts[v]) / pts.size() : 0.0}});
+    }
+    print_json(json{{"file", mesh_path},
+                    {"views_file", views_path},
+                    {"sensor", scanner.name},
+                    {"points", pts.size()},
+                    {"views", per_view},
+                    {"union_coverage", coverage},
+                    {"rays_cast", sim.rays_cast},
+                    {"candidates", sim.candidates},
+                    {"seconds", sim.seconds}});
+  } else {
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      std::cout << fmt::format("view {}: {} points visible\n", v, sim.visible_counts[v]);
+    }
+    std::cout << fmt::format("union coverage {:.4f} of {} points, {} rays cast, {:.4f} s\n", coverage,
+                             pts.size(), sim.rays_cast, sim.seconds);
+  }
+  return 0;
+}
+
+ViewPlannerOptions planner_options(const CommonOptions& common, const PlanCommandOptions& p,
+                                   const MeasurementSpec& spec) {
+  ViewPlannerOptions o;
+  o.method = parse_view_method(p.method);
+  o.spec = spec;
+  o.sparse.sparse.kappa = p.kappa;
+  o.sparse.min_cov = p.min_cov;
+  if (!p.delta_d.empty()) o.sparse.sparse.delta_d = parse_length(p.delta_d);
+  if (!p.delta_beta.empty()) o.sparse.sparse.delta_beta = parse_angle(p.delta_beta);
+  o.refinement.steps = p.refine_steps;
+  o.evaluation_views = p.evaluation_views;
+  o.seed = common.seed;
+  o.threads = common.threads;
+  if (auto why = o.validate(); !why.empty()) throw Error(why);
+  return o;
+}
+
+int run_plan(const CommonOptions& common, const std::string& mesh_path, const PlanCommandOptions& p) {
+  Progress progress(common.quiet);
+  const ScannerModel scanner = scanner_by_name_or_file(common.sensor);
+  const MeasurementSpec spec = measurement_spec(common, scanner);
+  const ViewPlannerOptions options = planner_options(common, p, spec);
+  const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
+  progress.say("loaded {} ({} triangles, area {:.6g} mm^2)", mesh_path, loaded.mesh.num_triangles(),
+               loaded.stats.area * 1e6);
+  double sampling_seconds = 0;
+  const SurfacePoints pts = sample_points(common, loaded.mesh, spec.delta_max, progress, &sampling_seconds);
+  const auto caster = make_embree_caster(loaded.mesh);
+  const SimulationScene scene(pts, *caster);
+  progress.say("planning with {} ...", p.method);
+  const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, options);
+  progress.say("{} views simulated; greedy C2 {:.3f} C4 {:.3f} C6 {:.3f} AUC {:.3f} ({:.3f} s)",
+               plan.candidates.views.size(), plan.evaluation.c2, plan.evaluation.c4,
+               plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);
+  PlanReportInputs inputs{mesh_path, loaded.stats, scanner, options, pts.size(), sampling_seconds};
+  const json doc = plan_to_json(inputs, plan);
+  if (!p.output.empty()) {
+    io::write_text_atomically(p.output, doc.dump(1) + "\n");
+    progress.say("wrote {}", p.output);
+  }
+  if (common.json) {
+    json summary = doc;
+    summary.erase("viewpoints");
+    print_json(summary);
+  } else {
+    std::cout << fmt::format("{}: {} points, {} viewpoints simulated, C2 {:.3f} C4 {:.3f} C6 {:.3f} "
+                             "AUC {:.3f}, {:.3f} s\n",
+                             mesh_path, pts.size(), plan.candidates.views.size(), plan.evaluation.c2,
+                             plan.evaluation.c4, plan.evaluation.c6, plan.evaluation.auc,
+                             plan.timings.total);
+  }
+  return 0;
+}
+
+int run_example(const std::string& shape, const std::string& output) {
+  TriangleMesh mesh;
+  if (shape == "cup") {
+    mesh = shapes::cup(0.06, 0.12, 0.004, 64);
+  } else if (shape == "sphere") {
+    mesh = shapes::sphere(0.08, 5);
+  } else if (shape == "cavity-box") {
+    mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
+  } else {
+    throw Error("unknown example shape '" + shape + "' (cup, sphere, cavity-box)");
+  }
+  mesh.transform(1000.0, Vec3::Zero());  // written in millimetres, the default input unit
+  save_mesh_ply(output, mesh);
+  std::fprintf(stderr, "[sightline] wrote %s (%zu triangles, millimetres)\n", output.c_str(),
+               mesh.num_triangles());
+  return 0;
+}
+
+}  // namespace sightline::cli

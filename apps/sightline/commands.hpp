@@ -1,0 +1,54 @@
+// The command implementations behind the CLI11 front end (main.cpp). Each takes plain options,
+// calls the library, writes its files atomically and returns the process exit code. Progress goes
+// to stderr; --json summaries to stdout.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sightline::cli {
+
+struct CommonOptions {
+  std::string units = "mm";        ///< input units of mesh files
+  std::string fit;                 ///< "" = keep size; else a length, e.g. "200mm"
+  bool orient = false;             ///< repair inconsistent winding
+  int threads = 0;
+  std::uint64_t seed = 1;
+  bool json = false;
+  bool quiet = false;
+  std::string sensor = "gocator3520";
+  std::string delta = "1mm";
+  std::string theta_max = "70deg";
+};
+
+int run_inspect(const CommonOptions& common, const std::string& mesh);
+int run_sample(const CommonOptions& common, const std::string& mesh, const std::string& output);
+int run_simulate(const CommonOptions& common, const std::string& mesh, const std::string& views);
+
+struct PlanCommandOptions {
+  std::string method = "sparse";
+  double kappa = 0.25;
+  double min_cov = 15;
+  std::string delta_d;     ///< "" = eq. (3)
+  std::string delta_beta;  ///< "" = min(fov)/4
+  int refine_steps = 20;
+  int evaluation_views = 20;
+  std::string output;      ///< plan.json path ("" = none)
+};
+int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan);
+
+struct BenchCommandOptions {
+  std::string models_dir;
+  std::vector<std::string> methods = {"sparse", "offset-dof", "potential-field"};
+  std::vector<std::string> only_models;  ///< empty = every mesh in the folder
+  int runs = 10;
+  std::string fit = "200mm";
+  std::string out_dir;
+  PlanCommandOptions plan;
+};
+int run_bench(const CommonOptions& common, const BenchCommandOptions& bench);
+
+int run_example(const std::string& shape, const std::string& output);
+
+}  // namespace sightline::cli

@@ -1,0 +1,135 @@
+#include "report.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "sightline/core/units.hpp"
+
+namespace sightline::cli {
+
+using json = nlohmann::json;
+
+namespace {
+json pose_json(const Pose& p) {
+  const Quat& q = p.orientation;
+  return json{{"position", {p.position.x(), p.position.y(), p.position.z()}},
+              {"orientation", {q.x(), q.y(), q.z(), q.w()}}};
+}
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+}  // namespace
+
+json evaluation_json(const CoverageEvaluation& e) {
+  return json{{"coverage_curve", e.curve}, {"c2", e.c2}, {"c4", e.c4}, {"c6", e.c6}, {"auc", e.auc}};
+}
+
+json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
+  const ViewPlannerOptions& o = in.options;
+  json doc;
+  doc["format"] = "sightline-plan";
+  doc["format_version"] = 1;
+  doc["sightline_version"] = SIGHTLINE_VERSION;
+  doc["input"] = {{"mesh", in.mesh_path},
+                  {"mesh_stats", mesh_stats_json(in.mesh_stats)},
+                  {"points", in.points},
+                  {"sampling_seconds", in.sampling_seconds}};
+  doc["sensor"] = {{"name", in.scanner.name}, {"delta_min_m", in.scanner.delta_min}};
+  doc["parameters"] = {{"method", to_string(o.method)},
+                       {"delta_max_m", o.spec.delta_max},
+                       {"theta_max_deg", rad2deg(o.spec.theta_max)},
+                       {"seed", o.seed},
+                       {"threads", o.threads},
+                       {"kappa", o.sparse.sparse.kappa},
+                       {"min_cov", o.sparse.min_cov},
+                       {"delta_d_m", plan.sparse_stats.delta_d},
+                       {"delta_beta_deg", rad2deg(plan.sparse_stats.delta_beta)},
+                       {"refine_steps", o.method == ViewMethod::kSparse ? o.refinement.steps : 0},
+                       {"evaluation_views", o.evaluation_views}};
+  json vps = json::array();
+  const VisibilityMatrix& a = plan.candidates.visibility;
+  for (std::size_t j = 0; j < plan.candidates.views.size(); ++j) {
+    json v = pose_json(plan.candidates.views[j]);
+    v["index"] = j;
+    v["visible"] = a.column(j).size();
+    vps.push_back(std::move(v));
+  }
+  doc["viewpoints"] = std::move(vps);
+  doc["greedy"] = {{"sequence", plan.greedy.views}, {"gains", plan.greedy.gains},
+                   {"coverage", plan.greedy.curve}};
+  doc["evaluation"] = evaluation_json(plan.evaluation);
+  json stats = {{"viewpoints_simulated", plan.candidates.views.size()},
+                {"rays_cast", plan.rays_cast},
+                {"union_coverage", a.total_coverage()}};
+  if (o.method == ViewMethod::kSparse) {
+    const auto& s = plan.sparse_stats;
+    stats["sparse"] = {{"sparse_points", s.sparse_points}, {"axes_sampled", s.axes_sampled},
+                       {"axes_kept", s.axes_kept},         {"position_bins", s.position_bins},
+                       {"centroids", s.centroids},         {"binned_nnz", s.binned_nnz},
+                       {"extrapolated_nnz", s.extrapolated_nnz}};
+    const auto& it = plan.sampling_stats;
+    stats["selection"] = {{"iterations", it.iterations},
+                          {"views_simulated", it.views_simulated},
+                          {"stop", it.stop == SamplingStopReason::kNothingPicked ? "nothing picked"
+                                                                                 : "iteration limit"}};
+    const auto& r = plan.refinement_stats;
+    stats["refinement"] = {{"steps", r.steps}, {"views_simulated", r.views_simulated},
+                           {"improved", r.improved}};
+  } else {
+    stats["baseline"] = {{"requested_views", plan.baseline_requested},
+                         {"decimated_faces", plan.decimated_faces}};
+  }
+  doc["statistics"] = std::move(stats);
+  doc["timings"] = {{"candidates", plan.timings.candidates},
+                    {"simulation", plan.timings.simulation},
+                    {"refinement", plan.timings.refinement},
+                    {"evaluation", plan.timings.evaluation},
+                    {"total", plan.timings.total}};
+  return doc;
+}
+
+std::string bench_markdown(const BenchTable& table, const std::vector<std::string>& methods,
+                           const std::vector<std::string>& models, int runs) {
+  std::string md = "| method | metric |";
+  for (const auto& m : models) md += " " + m + " |";
+  md += " mean |\n|---|---|";
+  for (std::size_t i = 0; i <= models.size(); ++i) md += "---|";
+  md += "\n";
+  struct Metric {
+    const char* name;
+    std::vector<double> BenchCell::*field;
+    const char* fmt;
+  };
+  const Metric metrics[] = {{"C2", &BenchCell::c2, "{:.3f}"}, {"C4", &BenchCell::c4, "{:.3f}"},
+                            {"C6", &BenchCell::c6, "{:.3f}"}, {"AUC", &BenchCell::auc, "{:.3f}"},
+                            {"T (s)", &BenchCell::seconds, "{:.3f}"},
+                            {"views", &BenchCell::views, "{:.0f}"}};
+  for (const auto& method : methods) {
+    if (!table.count(method)) continue;
+    for (const auto& metric : metrics) {
+      md += "| " + method + " | " + metric.name + " |";
+      double total = 0;
+      int n = 0;
+      for (const auto& model : models) {
+        auto it = table.at(method).find(model);
+        if (it == table.at(method).end()) {
+          md += " - |";
+          continue;
+        }
+        const double v = mean(it->second.*(metric.field));
+        md += " " + fmt::format(fmt::runtime(metric.fmt), v) + " |";
+        total += v;
+        ++n;
+      }
+      md += " " + (n ? fmt::format(fmt::runtime(metric.fmt), total / n) : std::string("-")) + " |\n";
+    }
+  }
+  md += fmt::format("\nMeans over {} run(s) (seeds 1..{}). T: seconds, everything but surface "
+                    "sampling. views: viewpoints simulated.\n",
+                    runs, runs);
+  return md;
+}
+
+}  // namespace sightline::cli

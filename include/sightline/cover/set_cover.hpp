@@ -1,0 +1,142 @@
+// Set cover over the visibility matrix (SPEC 10, 12): choose few columns (views) of A_vis whose
+// union covers a required fraction of the rows (points). Three solvers:
+//  - greedy_set_cover: the plain greedy of the paper's Algorithm 3 (the evaluation protocol);
+//  - vns_set_cover: the randomized greedy VNS of Algorithms 6 and 7 (the planner's solver);
+//  - exact_set_cover: the partial set cover as an integer program solved by CBC (a reference).
+// Design notes, complexity and determinism: docs/cover.md.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "sightline/visibility/visibility_matrix.hpp"
+
+namespace sightline {
+
+/// The number of points a coverage fraction `target` of `num_points` requires: the smallest
+/// integer c with c >= target * num_points (with a 1e-9 tolerance so that 0.9 * 30 asks for 27).
+[[nodiscard]] std::size_t required_points(double target, std::size_t num_points);
+
+// ---------------------------------------------------------------------------------------------
+// Plain greedy (Algorithm 3)
+
+struct GreedyCoverResult {
+  std::vector<std::size_t> views;    ///< selected columns, in selection order
+  std::vector<std::size_t> gains;    ///< new points covered by each selected view
+  std::vector<double> curve;         ///< coverage fraction after 1..views.size() views
+  std::size_t covered_points = 0;    ///< points covered by all selected views
+};
+
+/// Repeatedly selects the column covering the most still-uncovered points (ties: lowest column
+/// index), until `max_views` views are selected, no column adds coverage, or the coverage reaches
+/// `coverage_target` (fraction; 1.0 = run until nothing more can be covered). Lazy greedy with a
+/// priority queue (gains only decrease): O(nnz log N) in practice.
+[[nodiscard]] GreedyCoverResult greedy_set_cover(
+    const VisibilityMatrix& a, std::size_t max_views = std::numeric_limits<std::size_t>::max(),
+    double coverage_target = 1.0);
+
+/// The evaluation protocol of SPEC 10 on one matrix.
+struct CoverageEvaluation {
+  std::vector<double> curve;  ///< C_1..C_views, padded with the last value if the greedy stops
+                              ///< early (0 when nothing can be covered)
+  double c2 = 0.0, c4 = 0.0, c6 = 0.0;  ///< C_2, C_4, C_6 (of the padded curve)
+  double auc = 0.0;                     ///< mean of C_1..C_views
+};
+
+/// Runs greedy_set_cover for up to `views` views (>= 1) and summarises its curve.
+[[nodiscard]] CoverageEvaluation evaluate_greedy(const VisibilityMatrix& a, int views = 20);
+
+// ---------------------------------------------------------------------------------------------
+// Randomized greedy VNS (Algorithms 6 and 7)
+
+struct SetCoverOptions {
+  double coverage_target = 0.9;      ///< eta_vis, fraction of points to cover, in (0, 1]
+  double time_limit = 10.0;          ///< t_max, seconds per instance; 0 = no time limit
+  std::size_t max_no_improve = 1000; ///< l_max, non-improving rounds before stopping; 0 = no limit
+  std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
+  int discard = 2;                   ///< g, elements discarded per round (>= 1)
+  int max_discard = 0;    ///< the discard size grows by one per non-improving round up to this,
+                          ///< then cycles back to `discard` (0 = up to the solution size;
+                          ///< = discard: fixed, as in the paper)
+  int candidates = 4;     ///< k, the insertion picks uniformly among the k best columns (>= 1)
+  int instances = 4;      ///< independent runs with seeds derive_seed(seed, i); best kept
+  std::uint64_t seed = 0;
+  int threads = 0;        ///< threads for the instances (0 = all); never changes the result
+
+  /// Empty if the options are usable, otherwise the problem in words.
+  [[nodiscard]] std::string validate() const;
+};
+
+enum class CoverStop {
+  kInfeasible,      ///< the target exceeds what all columns together cover; nothing searched
+  kOptimal,         ///< proved optimal by the trivial bound (0 views, or 1 view)
+  kTimeLimit,       ///< t_max elapsed (result depends on machine speed)
+  kNoImprovement,   ///< l_max non-improving rounds in a row
+  kIterationLimit,  ///< max_iterations rounds
+};
+[[nodiscard]] const char* to_string(CoverStop stop);
+
+struct SetCoverResult {
+  std::vector<std::size_t> views;  ///< selected columns, in insertion order
+  std::size_t covered_points = 0;
+  double coverage = 0.0;           ///< covered fraction of all points
+  double best_achievable = 0.0;    ///< fraction covered by all columns together
+  std::size_t required = 0;        ///< points the target asks for
+  CoverStop stop = CoverStop::kNoImprovement;  ///< why the best instance stopped
+  int best_instance = 0;
+  std::size_t iterations = 0;        ///< VNS rounds of the best instance
+  std::size_t total_iterations = 0;  ///< VNS rounds of all instances
+  double seconds = 0.0;              ///< wall time
+
+  [[nodiscard]] bool feasible() const { return stop != CoverStop::kInfeasible; }
+};
+
+/// Fewest views reaching options.coverage_target. Throws sightline::Error on invalid options.
+/// When the target is infeasible the result has stop == kInfeasible and holds the plain greedy
+/// cover of everything coverable. Deterministic for a seed (any thread count) unless the time
+/// limit is what stopped an instance.
+[[nodiscard]] SetCoverResult vns_set_cover(const VisibilityMatrix& a,
+                                           const SetCoverOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// Exact reference: integer program solved by CBC
+
+struct ExactCoverOptions {
+  double coverage_target = 0.9;  ///< fraction of points to cover, in (0, 1]
+  double time_limit = 60.0;      ///< seconds given to CBC; 0 = no limit
+  /// Adds a secondary reward of (covered points)/(M+1) to the objective, so that among the
+  /// optimal view counts the one covering the most points is preferred. Never trades a view.
+  bool maximize_coverage = false;
+
+  [[nodiscard]] std::string validate() const;
+};
+
+enum class ExactCoverStatus {
+  kOptimal,      ///< proved optimal
+  kTimeLimit,    ///< stopped on time with a solution; lower_bound is CBC's best bound
+  kNoSolution,   ///< stopped (time / numerics) before any solution was found
+  kInfeasible,   ///< the target exceeds what all columns together cover
+};
+[[nodiscard]] const char* to_string(ExactCoverStatus status);
+
+struct ExactCoverResult {
+  ExactCoverStatus status = ExactCoverStatus::kNoSolution;
+  std::vector<std::size_t> views;  ///< best solution's columns, ascending
+  std::size_t covered_points = 0;
+  double coverage = 0.0;
+  std::size_t lower_bound = 0;     ///< proved lower bound on the number of views
+  std::size_t merged_rows = 0;     ///< rows of the program after merging identical points
+  std::size_t variables = 0;       ///< binary variables of the program
+  double seconds = 0.0;
+};
+
+/// Minimum number of views reaching the target. Points with identical sets of covering views
+/// become one weighted row; points covered by no view are dropped. Throws sightline::Error on
+/// invalid options. CBC calls are serialised inside the library (CBC keeps global state).
+[[nodiscard]] ExactCoverResult exact_set_cover(const VisibilityMatrix& a,
+                                               const ExactCoverOptions& options);
+
+}  // namespace sightline

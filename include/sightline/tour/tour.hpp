@@ -1,0 +1,121 @@
+// Robot tour (SPEC 13, Algorithm 8): a clustered TSP. Each target is a cluster of alternative
+// configurations (robot joint vectors, or poses); a closed tour starts and ends at a home
+// configuration and visits every target once, with one of its configurations. Solvers: the
+// randomized greedy VNS of the paper (vns_tour), an exact Held-Karp reference for small
+// instances, and a nearest-neighbour baseline. Design notes and complexity: docs/tour.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sightline {
+
+/// Time (s) to move between two configurations. Must be non-negative, pure and thread-safe.
+/// It need not be symmetric.
+using MoveCost = std::function<double(const Eigen::VectorXd&, const Eigen::VectorXd&)>;
+
+/// All axes move at once at their speeds: max_j |a_j - b_j| / omega_j (omega_j > 0, in units
+/// of the axis per second). Throws sightline::Error if an omega_j <= 0.
+[[nodiscard]] MoveCost axis_time_cost(Eigen::VectorXd omega);
+
+/// For pose targets given as 7-vectors (x, y, z, qw, qx, qy, qz; the quaternion need not be
+/// normalised): max(|dp| / linear_speed, angle(dq) / angular_speed), angle in [0, pi].
+/// Speeds in m/s and rad/s, > 0 (throws sightline::Error otherwise).
+[[nodiscard]] MoveCost pose_time_cost(double linear_speed, double angular_speed);
+
+/// Packs a pose into the 7-vector layout of pose_time_cost.
+[[nodiscard]] Eigen::VectorXd pose_vector(const Eigen::Vector3d& position,
+                                          const Eigen::Quaterniond& orientation);
+
+struct TourProblem {
+  /// targets[i] = the configurations of target i (at least one each, all of home's size).
+  std::vector<std::vector<Eigen::VectorXd>> targets;
+  Eigen::VectorXd home;
+  MoveCost cost;  ///< e.g. axis_time_cost(omega)
+
+  /// Targets from a flat row-major matrix: row r is one configuration of target cluster[r].
+  static TourProblem from_rows(const Eigen::MatrixXd& configurations,
+                               std::span<const std::size_t> cluster, std::size_t num_targets,
+                               Eigen::VectorXd home, MoveCost cost);
+
+  /// Empty if well formed (a cost, non-empty clusters, consistent sizes, finite values).
+  [[nodiscard]] std::string validate() const;
+};
+
+struct Tour {
+  std::vector<std::size_t> order;          ///< target indices in visiting order (home first/last
+                                           ///< implied)
+  std::vector<std::size_t> configuration;  ///< configuration index chosen, per target index
+  std::vector<double> leg_costs;           ///< order.size() + 1 legs: home->order[0], ...,
+                                           ///< order.back()->home (one leg home->home if empty)
+  double cost = 0.0;                       ///< sum of leg_costs
+};
+
+/// Recomputes leg_costs and cost of `order` / `configuration` (throws sightline::Error if the
+/// tour does not visit every target exactly once or a configuration index is out of range).
+[[nodiscard]] Tour make_tour(const TourProblem& problem, std::vector<std::size_t> order,
+                             std::vector<std::size_t> configuration);
+
+/// For a fixed visiting order, the best configuration per target: a shortest path through the
+/// layered graph home -> R_order[0] -> ... -> R_order[n-1] -> home. Exact, O(sum |R_i||R_i+1|).
+[[nodiscard]] Tour optimize_configurations(const TourProblem& problem,
+                                           std::vector<std::size_t> order);
+
+/// Baseline: from home, repeatedly move to the cheapest (target, configuration) not yet
+/// visited (ties: lowest target, then configuration index), then return home.
+[[nodiscard]] Tour nearest_neighbour_tour(const TourProblem& problem);
+
+/// Exact optimum by Held-Karp over clusters: dynamic programme over (visited subset, last
+/// target, its configuration). O(2^n C^2) time, O(2^n C) memory with C the total number of
+/// configurations. Throws sightline::Error for more than `max_targets` (<= 20) targets.
+[[nodiscard]] Tour held_karp_tour(const TourProblem& problem, std::size_t max_targets = 14);
+
+struct TourOptions {
+  double time_limit = 10.0;          ///< t_max, seconds per instance; 0 = no time limit
+  std::size_t max_no_improve = 1000; ///< l_max, non-improving rounds before stopping; 0 = none
+  std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
+  int gap = 2;          ///< g, contiguous elements erased per round (>= 1)
+  int max_gap = 0;      ///< the gap grows by one per non-improving round up to this, then cycles
+                        ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
+                        ///< paper)
+  int candidates = 4;   ///< k, the insertion picks uniformly among the k cheapest successors
+  int instances = 4;    ///< independent runs with seeds derive_seed(seed, i); best kept
+  bool local_search = true;  ///< improve every candidate by relocating single targets (with
+                             ///< their best configuration at the new place) while it pays
+  bool optimize_configurations = true;  ///< re-choose configurations of every candidate by the
+                                        ///< layered shortest path (exact for its order)
+  std::uint64_t seed = 0;
+  int threads = 0;      ///< threads for the instances (0 = all); never changes the result
+
+  [[nodiscard]] std::string validate() const;
+};
+
+enum class TourStop {
+  kTrivial,         ///< at most one target: the tour is optimal by construction
+  kTimeLimit,       ///< t_max elapsed (result depends on machine speed)
+  kNoImprovement,   ///< l_max non-improving rounds in a row
+  kIterationLimit,  ///< max_iterations rounds
+};
+[[nodiscard]] const char* to_string(TourStop stop);
+
+struct TourResult {
+  Tour tour;
+  TourStop stop = TourStop::kNoImprovement;  ///< why the best instance stopped
+  int best_instance = 0;
+  std::size_t iterations = 0;        ///< VNS rounds of the best instance
+  std::size_t total_iterations = 0;  ///< VNS rounds of all instances
+  double seconds = 0.0;              ///< wall time
+};
+
+/// Randomized greedy insertion (Algorithm 8) + VNS with the contiguous-gap neighbourhood
+/// (Algorithm 6). Throws sightline::Error on invalid options or problem. Deterministic for a
+/// seed (any thread count) unless the time limit is what stopped an instance.
+[[nodiscard]] TourResult vns_tour(const TourProblem& problem, const TourOptions& options);
+
+}  // namespace sightline

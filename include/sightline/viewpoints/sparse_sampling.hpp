@@ -1,0 +1,77 @@
+// Sparse iterative sampling (SPEC 8, paper II-B3, Algorithm 5): picks candidates of the sparse
+// visibility greedily, at most one per position bin per iteration, weighting each point of P_sp by
+// how far it is from min_cov covers, and simulates the picks densely until nothing is picked.
+// Then, optionally, greedy refinement (SPEC 16): while greedily choosing up to `refine_steps`
+// views, simulate perturbations of each chosen pose and keep the best.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sightline/viewpoints/sparse_visibility.hpp"
+#include "sightline/visibility/simulation.hpp"
+
+namespace sightline {
+
+enum class SamplingStopReason { kNothingPicked, kIterationLimit };
+
+struct SparseSamplingOptions {
+  SparseVisibilityOptions sparse;  ///< kappa (0.25), Delta_d, Delta_beta, seed
+  double min_cov = 15;             ///< covers a point of P_sp needs before it stops counting
+  int max_iterations = 10000;      ///< safety bound on the selection loop
+  int threads = 0;                 ///< 0 = all; the result does not depend on it
+  [[nodiscard]] std::string validate() const;
+};
+
+struct SparseSamplingStats {
+  int iterations = 0;
+  std::size_t views_simulated = 0;
+  std::size_t rays_cast = 0;  ///< sparse axes + dense simulation
+  double sparse_seconds = 0, selection_seconds = 0, simulation_seconds = 0;
+  SamplingStopReason stop = SamplingStopReason::kNothingPicked;
+};
+
+struct ViewCandidates {
+  std::vector<Pose> views;       ///< simulated viewpoints, T_part_scanner
+  VisibilityMatrix visibility;   ///< dense: |P| x views
+};
+
+struct SparseSamplingResult {
+  ViewCandidates candidates;
+  SparseVisibilityStats sparse;
+  SparseSamplingStats stats;
+};
+
+SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
+                                               const ScannerModel& scanner,
+                                               const MeasurementSpec& spec,
+                                               const SparseSamplingOptions& options);
+
+struct RefinementOptions {
+  int steps = 20;           ///< greedy views refined (0 = off)
+  double shift = 0.040;     ///< m, shifts along the image x and y axes (+-)
+  std::vector<double> rolls_deg = {30, -30, 60, -60, 90};  ///< rolls about the optical axis
+  double tilt_deg = 6.0;    ///< tilts about the image axes through the middle of the DOF (+-)
+  int threads = 0;
+  [[nodiscard]] std::string validate() const;
+};
+
+struct RefinementStats {
+  int steps = 0;
+  std::size_t views_simulated = 0;
+  std::size_t improved = 0;  ///< steps where a perturbation beat the original pose
+  std::size_t rays_cast = 0;
+  double seconds = 0;
+};
+
+/// The perturbations of `view` tried by the refinement, in a fixed order.
+std::vector<Pose> refinement_perturbations(const Pose& view, const ScannerModel& scanner,
+                                           const RefinementOptions& options);
+
+/// Appends the simulated perturbations to `candidates` (columns are only ever added).
+RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& scanner,
+                              const MeasurementSpec& spec, ViewCandidates& candidates,
+                              const RefinementOptions& options);
+
+}  // namespace sightline

@@ -1,0 +1,1 @@
+sightline_add_stage(sampling SOURCES surface_points.cpp PUBLIC_DEPS sightline_mesh sightline_core)

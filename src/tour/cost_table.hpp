@@ -1,0 +1,39 @@
+// Internal: the nodes of a tour problem (home = node 0, then every (target, configuration)) and
+// their move costs, tabulated when the table is small enough.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "sightline/tour/tour.hpp"
+
+namespace sightline::detail {
+
+class CostTable {
+ public:
+  /// Tabulates all node-to-node costs when nodes^2 <= max_entries (on `threads` threads).
+  CostTable(const TourProblem& problem, int threads, std::size_t max_entries = 4u << 20);
+
+  [[nodiscard]] std::size_t num_targets() const { return offset_.size() - 1; }
+  [[nodiscard]] std::size_t num_nodes() const { return configs_.size(); }
+  /// Configurations of target t.
+  [[nodiscard]] std::size_t size(std::size_t t) const { return offset_[t + 1] - offset_[t]; }
+  /// Node of configuration c of target t (home is node 0).
+  [[nodiscard]] std::size_t node(std::size_t t, std::size_t c) const { return offset_[t] + c; }
+  [[nodiscard]] double operator()(std::size_t a, std::size_t b) const {
+    return table_.empty() ? (*cost_)(*configs_[a], *configs_[b]) : table_[a * configs_.size() + b];
+  }
+
+ private:
+  const MoveCost* cost_;
+  std::vector<const Eigen::VectorXd*> configs_;
+  std::vector<std::size_t> offset_;  // num_targets + 1, offset_[0] = 1
+  std::vector<double> table_;
+};
+
+/// Best configurations for a fixed order: layered shortest path. `order` holds target indices;
+/// returns the chosen configuration per position and the cost of the closed tour.
+double layered_shortest_path(const CostTable& costs, const std::vector<std::size_t>& order,
+                             std::vector<std::size_t>& config_per_position);
+
+}  // namespace sightline::detail

@@ -1,0 +1,425 @@
+// Dense simulation (SPEC 5, 6). Per view: candidates from a uniform grid (the sphere around the
+// frusta that a visible point must lie in), the cheap per-device tests of every candidate, then
+// batched line-of-sight queries, one per device, only for points whose fate they can still change.
+#include "sightline/visibility/simulation.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "sightline/core/error.hpp"
+#include "sightline/core/parallel.hpp"
+
+namespace sightline {
+
+// ---------------------------------------------------------------------------------------------
+// Scene: the points reordered by grid cell (so a cell is a contiguous range and nearby points are
+// nearby in memory, which also makes the rays of one batch coherent), and the cell table.
+
+struct SimulationScene::Impl {
+  SurfacePoints points;  // as given (original order)
+  const RayCaster* caster = nullptr;
+  std::vector<Vec3> positions;          // internal (cell) order
+  std::vector<Vec3> normals;            // internal order
+  std::vector<std::uint32_t> original;  // internal index -> original index
+  Vec3 origin = Vec3::Zero();           // grid corner
+  double cell = 1.0;                    // m
+  std::array<int, 3> dims = {1, 1, 1};
+  std::vector<std::uint32_t> cell_start;  // size cells + 1
+
+  [[nodiscard]] int coord(double v, int axis) const {
+    const double c = std::floor((v - origin[axis]) / cell);
+    return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(dims[axis] - 1)));
+  }
+  [[nodiscard]] std::size_t key(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) +
+           static_cast<std::size_t>(dims[0]) *
+               (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims[1]) * z);
+  }
+
+  void build() {
+    const std::size_t m = points.size();
+    BoundingBox box;
+    for (const Vec3& p : points.positions) box.extend(p);
+    if (m == 0) {
+      cell_start = {0, 0};
+      return;
+    }
+    const Vec3 size = box.size();
+    // About 16 points per occupied cell on a surface: the area of a box-shaped part is roughly
+    // 2 (xy + yz + zx), hence cell^2 = 16 area / m.
+    const double area =
+        std::max(2.0 * (size.x() * size.y() + size.y() * size.z() + size.z() * size.x()), 1e-30);
+    cell = std::sqrt(16.0 * area / static_cast<double>(m));
+    const double diag = size.norm();
+    cell = std::max({cell, diag / 1024.0, 1e-9});
+    origin = box.min;
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = std::clamp(static_cast<int>(std::floor(size[a] / cell)) + 1, 1, 1024);
+    }
+    const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<std::uint32_t> keys(m);
+    cell_start.assign(cells + 1, 0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const Vec3& p = points.positions[i];
+      keys[i] = static_cast<std::uint32_t>(key(coord(p.x(), 0), coord(p.y(), 1), coord(p.z(), 2)));
+      ++cell_start[keys[i] + 1];
+    }
+    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    original.resize(m);
+    for (std::size_t i = 0; i < m; ++i) original[fill[keys[i]]++] = static_cast<std::uint32_t>(i);
+    positions.resize(m);
+    normals.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      positions[k] = points.positions[original[k]];
+      normals[k] = points.normals[original[k]];
+    }
+  }
+
+  /// Internal indices of the points within radius of c, ascending.
+  void query(const Vec3& c, double radius, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    if (positions.empty() || !(radius >= 0.0)) return;
+    const double r2 = radius * radius;
+    std::array<int, 3> lo{}, hi{};
+    for (int a = 0; a < 3; ++a) {
+      const double gmin = origin[a], gmax = origin[a] + cell * dims[a];
+      if (c[a] + radius < gmin || c[a] - radius > gmax) return;  // misses the grid
+      lo[a] = coord(c[a] - radius, a);
+      hi[a] = coord(c[a] + radius, a);
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z) {
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        for (int x = lo[0]; x <= hi[0]; ++x) {
+          const std::size_t k = key(x, y, z);
+          const std::uint32_t b = cell_start[k], e = cell_start[k + 1];
+          if (b == e) continue;
+          // Nearest and farthest squared distance from c to the cell's box. The border cells
+          // also hold clamped points outside the box, so only interior cells may be taken whole.
+          const std::array<int, 3> ijk = {x, y, z};
+          double dn = 0.0, df = 0.0;
+          bool border = false;
+          for (int a = 0; a < 3; ++a) {
+            const double cmin = origin[a] + cell * ijk[a], cmax = cmin + cell;
+            const double below = cmin - c[a], above = c[a] - cmax;
+            const double near = std::max({below, above, 0.0});
+            const double far = std::max(std::abs(c[a] - cmin), std::abs(c[a] - cmax));
+            dn += near * near;
+            df += far * far;
+            border = border || ijk[a] == 0 || ijk[a] == dims[a] - 1;
+          }
+          if (dn > r2 && !border) continue;
+          if (df <= r2 && !border) {
+            for (std::uint32_t i = b; i < e; ++i) out.push_back(i);
+            continue;
+          }
+          for (std::uint32_t i = b; i < e; ++i) {
+            if ((positions[i] - c).squaredNorm() <= r2) out.push_back(i);
+          }
+        }
+      }
+    }
+  }
+};
+
+SimulationScene::SimulationScene(const SurfacePoints& points, const RayCaster& caster)
+    : impl_(std::make_unique<Impl>()) {
+  if (points.normals.size() != points.positions.size()) {
+    throw Error("simulation scene: " + std::to_string(points.positions.size()) + " points but " +
+                std::to_string(points.normals.size()) + " normals");
+  }
+  if (points.size() >= std::numeric_limits<std::uint32_t>::max()) {
+    throw Error("simulation scene: too many points (" + std::to_string(points.size()) +
+                "), the limit is 2^32 - 1");
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points.positions[i].allFinite() || !points.normals[i].allFinite()) {
+      throw Error("simulation scene: point " + std::to_string(i) +
+                  " has a non-finite position or normal");
+    }
+  }
+  impl_->points = points;
+  impl_->caster = &caster;
+  impl_->build();
+}
+
+SimulationScene::~SimulationScene() = default;
+SimulationScene::SimulationScene(SimulationScene&&) noexcept = default;
+SimulationScene& SimulationScene::operator=(SimulationScene&&) noexcept = default;
+
+const SurfacePoints& SimulationScene::points() const {
+  return impl_->points;
+}
+const RayCaster& SimulationScene::caster() const {
+  return *impl_->caster;
+}
+
+void SimulationScene::points_in_sphere(const Vec3& center, double radius,
+                                       std::vector<std::uint32_t>& out) const {
+  impl_->query(center, radius, out);
+  for (std::uint32_t& i : out) i = impl_->original[i];
+  std::sort(out.begin(), out.end());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Views
+
+namespace {
+
+struct Sphere {
+  Vec3 center = Vec3::Zero();  // scanner frame
+  double radius = 0.0;
+};
+
+/// A sphere around the frustum of a device (scanner frame): around its 8 corners.
+Sphere frustum_sphere(const std::vector<const Device*>& devices) {
+  std::vector<Vec3> corners;
+  for (const Device* d : devices) {
+    const Frustum& f = d->frustum;
+    const double tx = std::tan(0.5 * f.fov_x), ty = std::tan(0.5 * f.fov_y);
+    for (double z : {f.z_near, f.z_far}) {
+      for (double sx : {-1.0, 1.0}) {
+        for (double sy : {-1.0, 1.0})
+          corners.push_back(d->pose.apply(Vec3(sx * z * tx, sy * z * ty, z)));
+      }
+    }
+  }
+  BoundingBox box;
+  for (const Vec3& c : corners) box.extend(c);
+  Sphere s;
+  s.center = box.center();
+  for (const Vec3& c : corners) s.radius = std::max(s.radius, (c - s.center).norm());
+  s.radius *= 1.0 + 1e-9;  // the corners themselves must stay inside
+  return s;
+}
+
+/// The sphere a measured point must lie in: the projector's frustum (it must see every measured
+/// point), else for fusion all the smallest camera frustum, else the union of the cameras'.
+Sphere required_sphere(const ScannerModel& s) {
+  if (s.projector) return frustum_sphere({&*s.projector});
+  if (s.fusion == CameraFusion::kAll) {
+    Sphere best;
+    best.radius = std::numeric_limits<double>::infinity();
+    for (const Device& c : s.cameras) {
+      const Sphere one = frustum_sphere({&c});
+      if (one.radius < best.radius) best = one;
+    }
+    return best;
+  }
+  std::vector<const Device*> cams;
+  for (const Device& c : s.cameras) cams.push_back(&c);
+  return frustum_sphere(cams);
+}
+
+/// Per-thread work buffers, reused across the views a thread simulates.
+struct Buffers {
+  std::vector<std::uint32_t> candidates;  // internal indices
+  std::vector<std::uint32_t> alive;       // internal indices still possibly visible
+  std::vector<std::uint8_t> pass;         // alive.size() x cameras: cheap tests passed
+  std::vector<std::uint32_t> batch;       // positions in `alive` of one device's batch
+  std::vector<std::uint32_t> pending;     // positions in `alive` not yet decided
+  std::vector<Vec3> targets;
+  std::vector<std::uint8_t> hidden;
+  std::vector<std::uint8_t> seen;   // per alive: a camera saw it (fusion any)
+  std::vector<std::uint64_t> bits;  // one bit per point (original order), all zero at rest
+};
+
+struct ViewStats {
+  std::size_t candidates = 0;
+  std::size_t rays = 0;
+};
+
+class ViewSimulator {
+ public:
+  ViewSimulator(const SimulationScene::Impl& scene, const ScannerModel& scanner,
+                const MeasurementSpec& spec)
+      : scene_(scene), scanner_(scanner), spec_(spec), sphere_(required_sphere(scanner)) {}
+
+  void run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
+           ViewStats& stats) const {
+    const std::size_t nc = scanner_.cameras.size();
+    std::optional<PreparedDevice> proj;
+    if (scanner_.projector) {
+      proj.emplace(scanner_.projector->frustum, view * scanner_.projector->pose, spec_);
+    }
+    std::vector<PreparedDevice> cams;
+    cams.reserve(nc);
+    for (const Device& c : scanner_.cameras) cams.emplace_back(c.frustum, view * c.pose, spec_);
+
+    scene_.query(view.apply(sphere_.center), sphere_.radius, buf.candidates);
+
+    // Cheap tests: projector, then every camera; keep a point only if the fusion can still hold.
+    const bool any = scanner_.fusion == CameraFusion::kAny;
+    buf.alive.clear();
+    buf.pass.clear();
+    for (const std::uint32_t i : buf.candidates) {
+      const Vec3& p = scene_.positions[i];
+      const Vec3& n = scene_.normals[i];
+      if (proj) {
+        if (proj->check(p, n) != PointCheck::kVisible) continue;
+        ++stats.candidates;
+      }
+      std::size_t ok = 0;
+      for (std::size_t c = 0; c < nc; ++c) {
+        const bool v = cams[c].check(p, n) == PointCheck::kVisible;
+        buf.pass.push_back(v ? 1 : 0);
+        ok += v ? 1 : 0;
+      }
+      stats.candidates += ok;
+      if (any ? ok == 0 : ok != nc) {
+        buf.pass.resize(buf.pass.size() - nc);
+        continue;
+      }
+      buf.alive.push_back(i);
+    }
+
+    // Line of sight of the projector for every survivor; drop the hidden ones.
+    if (proj && !buf.alive.empty()) {
+      buf.batch.resize(buf.alive.size());
+      std::iota(buf.batch.begin(), buf.batch.end(), 0u);
+      cast(proj->origin(), buf, stats);
+      std::size_t w = 0;
+      for (std::size_t k = 0; k < buf.alive.size(); ++k) {
+        if (buf.hidden[k]) continue;
+        buf.alive[w] = buf.alive[k];
+        std::copy_n(buf.pass.begin() + k * nc, nc, buf.pass.begin() + w * nc);
+        ++w;
+      }
+      buf.alive.resize(w);
+      buf.pass.resize(w * nc);
+    }
+
+    // Cameras in order. Fusion any: a camera casts only for points no earlier camera saw and that
+    // pass its cheap tests. Fusion all: every camera casts for the points still standing.
+    buf.pending.resize(buf.alive.size());
+    std::iota(buf.pending.begin(), buf.pending.end(), 0u);
+    buf.seen.assign(buf.alive.size(), any ? 0 : 1);
+    for (std::size_t c = 0; c < nc && !buf.pending.empty(); ++c) {
+      buf.batch.clear();
+      for (const std::uint32_t k : buf.pending) {
+        if (buf.pass[k * nc + c]) buf.batch.push_back(k);
+      }
+      cast(cams[c].origin(), buf, stats);
+      std::size_t w = 0;
+      if (any) {
+        for (std::size_t b = 0; b < buf.batch.size(); ++b) {
+          if (!buf.hidden[b]) buf.seen[buf.batch[b]] = 1;
+        }
+        for (const std::uint32_t k : buf.pending) {
+          if (!buf.seen[k]) buf.pending[w++] = k;
+        }
+      } else {  // batch == pending here: every standing point passed every camera's cheap tests
+        for (std::size_t b = 0; b < buf.batch.size(); ++b) {
+          if (buf.hidden[b]) {
+            buf.seen[buf.batch[b]] = 0;
+          } else {
+            buf.pending[w++] = buf.batch[b];
+          }
+        }
+      }
+      buf.pending.resize(w);
+    }
+
+    // The column: original indices, ascending (a bitmap over the points, then a scan).
+    std::size_t lo = std::numeric_limits<std::size_t>::max(), hi = 0;
+    for (std::size_t k = 0; k < buf.alive.size(); ++k) {
+      if (!buf.seen[k]) continue;
+      const std::uint32_t i = scene_.original[buf.alive[k]];
+      buf.bits[i >> 6] |= std::uint64_t{1} << (i & 63);
+      lo = std::min<std::size_t>(lo, i >> 6);
+      hi = std::max<std::size_t>(hi, i >> 6);
+    }
+    column.clear();
+    for (std::size_t w = lo; w <= hi && lo <= hi; ++w) {
+      std::uint64_t word = buf.bits[w];
+      buf.bits[w] = 0;
+      while (word) {
+        column.push_back(static_cast<std::uint32_t>(w * 64 + std::countr_zero(word)));
+        word &= word - 1;
+      }
+    }
+  }
+
+ private:
+  /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
+  void cast(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
+    const std::size_t n = buf.batch.size();
+    buf.targets.resize(n);
+    buf.hidden.resize(n);
+    if (n == 0) return;
+    for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
+    scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
+                            std::span<std::uint8_t>(buf.hidden.data(), n));
+    stats.rays += n;
+  }
+
+  const SimulationScene::Impl& scene_;
+  const ScannerModel& scanner_;
+  const MeasurementSpec& spec_;
+  Sphere sphere_;
+};
+
+std::string fmt_mm(double m) {
+  return std::to_string(m * 1e3) + " mm";
+}
+
+}  // namespace
+
+SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
+                                std::span<const Pose> views, const SimulationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string why = options.validate(); !why.empty()) {
+    throw Error("simulation options: " + why);
+  }
+  if (const std::string why = scanner.validate(); !why.empty()) {
+    throw Error("scanner '" + scanner.name + "': " + why);
+  }
+  if (options.spec.delta_max < scanner.delta_min) {
+    throw Error("delta_max (" + fmt_mm(options.spec.delta_max) + ") is finer than scanner '" +
+                scanner.name + "' resolves (delta_min " + fmt_mm(scanner.delta_min) + ")");
+  }
+  for (std::size_t j = 0; j < views.size(); ++j) {
+    if (!views[j].position.allFinite() || !views[j].orientation.coeffs().allFinite()) {
+      throw Error("view " + std::to_string(j) + " has a non-finite pose");
+    }
+  }
+
+  const SimulationScene::Impl& impl = scene.impl();
+  const std::size_t m = impl.positions.size();
+  const ViewSimulator sim(impl, scanner, options.spec);
+  std::vector<std::vector<std::uint32_t>> columns(views.size());
+  std::vector<ViewStats> stats(views.size());
+  tbb::enumerable_thread_specific<Buffers> buffers([m] {
+    Buffers b;
+    b.bits.assign((m + 63) / 64, 0);
+    return b;
+  });
+  parallel_for(
+      views.size(), options.threads,
+      [&](std::size_t begin, std::size_t end) {
+        Buffers& buf = buffers.local();
+        for (std::size_t j = begin; j < end; ++j) sim.run(views[j], buf, columns[j], stats[j]);
+      },
+      1);
+
+  SimulationResult result;
+  result.visibility = VisibilityMatrix(m);
+  result.visible_counts.reserve(views.size());
+  for (std::size_t j = 0; j < views.size(); ++j) {
+    result.visibility.append_column(columns[j]);
+    result.visible_counts.push_back(columns[j].size());
+    result.candidates += stats[j].candidates;
+    result.rays_cast += stats[j].rays;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace sightline

@@ -1,0 +1,328 @@
+// Set cover tests. Oracles: a naive O(n^2) greedy, brute-force enumeration of all column
+// subsets, and a hand-computed greedy curve.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdio>
+#include <cstdint>
+#include <vector>
+
+#include "sightline/core/error.hpp"
+#include "sightline/core/random.hpp"
+#include "sightline/cover/set_cover.hpp"
+
+namespace sightline {
+namespace {
+
+// Each entry is 1 with probability `density`; with `cover_all`, each point no column sees is
+// then given one random column.
+VisibilityMatrix random_matrix(std::size_t points, std::size_t views, double density,
+                               std::uint64_t seed, bool cover_all = false) {
+  Rng rng(seed);
+  std::vector<std::uint8_t> dense(points * views);
+  for (auto& d : dense) d = uniform01(rng) < density ? 1 : 0;
+  for (std::size_t i = 0; cover_all && i < points; ++i) {
+    bool seen = false;
+    for (std::size_t j = 0; j < views; ++j) seen = seen || dense[j * points + i] != 0;
+    if (!seen) dense[uniform_index(rng, views) * points + i] = 1;
+  }
+  return VisibilityMatrix::from_dense(points, views, dense);
+}
+
+// Naive greedy: recompute every gain at each step; ties to the lowest index.
+std::vector<std::size_t> naive_greedy(const VisibilityMatrix& a, std::size_t max_views) {
+  std::vector<std::uint8_t> covered(a.num_points(), 0);
+  std::vector<std::size_t> out;
+  while (out.size() < max_views) {
+    std::size_t best = 0, best_gain = 0;
+    for (std::size_t j = 0; j < a.num_views(); ++j) {
+      std::size_t g = 0;
+      for (auto r : a.column(j)) g += covered[r] == 0;
+      if (g > best_gain) best_gain = g, best = j;
+    }
+    if (best_gain == 0) break;
+    for (auto r : a.column(best)) covered[r] = 1;
+    out.push_back(best);
+  }
+  return out;
+}
+
+std::size_t covered_by_mask(const VisibilityMatrix& a, std::uint32_t mask) {
+  std::vector<std::uint8_t> seen(a.num_points(), 0);
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < a.num_views(); ++j)
+    if (mask >> j & 1u) {
+      for (auto r : a.column(j)) n += seen[r] == 0, seen[r] = 1;
+    }
+  return n;
+}
+
+struct BruteForce {
+  bool feasible = false;
+  int min_views = -1;
+  std::size_t best_covered_at_min = 0;  // most points covered by a minimum-size solution
+};
+
+BruteForce brute_force(const VisibilityMatrix& a, std::size_t required) {
+  BruteForce b;
+  const std::uint32_t n = static_cast<std::uint32_t>(a.num_views());
+  for (std::uint32_t mask = 0; mask < (1u << n); ++mask) {
+    const int k = std::popcount(mask);
+    if (b.feasible && k > b.min_views) continue;
+    const std::size_t c = covered_by_mask(a, mask);
+    if (c < required) continue;
+    if (!b.feasible || k < b.min_views) {
+      b.feasible = true;
+      b.min_views = k;
+      b.best_covered_at_min = c;
+    } else {
+      b.best_covered_at_min = std::max(b.best_covered_at_min, c);
+    }
+  }
+  return b;
+}
+
+std::size_t covered_by(const VisibilityMatrix& a, const std::vector<std::size_t>& views) {
+  std::vector<std::uint8_t> seen(a.num_points(), 0);
+  std::size_t n = 0;
+  for (auto j : views)
+    for (auto r : a.column(j)) n += seen[r] == 0, seen[r] = 1;
+  return n;
+}
+
+TEST(RequiredPoints, RoundsUpWithTolerance) {
+  EXPECT_EQ(required_points(0.9, 30), 27u);
+  EXPECT_EQ(required_points(0.9, 31), 28u);  // 27.9 -> 28
+  EXPECT_EQ(required_points(1.0, 7), 7u);
+  EXPECT_EQ(required_points(0.5, 0), 0u);
+  EXPECT_EQ(required_points(0.7, 10), 7u);
+}
+
+TEST(GreedySetCover, MatchesNaiveGreedy) {
+  for (std::uint64_t s = 0; s < 60; ++s) {
+    const std::size_t views = 5 + s % 40, points = 20 + (s * 37) % 300;
+    const double density = 0.02 + 0.05 * static_cast<double>(s % 7);
+    const auto a = random_matrix(points, views, density, derive_seed(11, s));
+    const auto expect = naive_greedy(a, 1000);
+    const auto got = greedy_set_cover(a);
+    ASSERT_EQ(got.views, expect) << "instance " << s;
+    ASSERT_EQ(got.curve.size(), got.views.size());
+    std::vector<std::size_t> prefix;
+    for (std::size_t k = 0; k < got.views.size(); ++k) {
+      prefix.push_back(got.views[k]);
+      EXPECT_DOUBLE_EQ(got.curve[k], static_cast<double>(covered_by(a, prefix)) /
+                                         static_cast<double>(points));
+    }
+    EXPECT_EQ(got.covered_points, covered_by(a, got.views));
+    // max_views truncates the same sequence.
+    const auto three = greedy_set_cover(a, 3);
+    EXPECT_EQ(three.views, naive_greedy(a, 3));
+  }
+}
+
+TEST(GreedySetCover, StopsAtCoverageTarget) {
+  const auto a = random_matrix(200, 30, 0.1, 5);
+  const auto full = greedy_set_cover(a);
+  const auto part = greedy_set_cover(a, 1000, 0.6);
+  const std::size_t need = required_points(0.6, 200);
+  ASSERT_GE(part.covered_points, need);
+  ASSERT_LE(part.views.size(), full.views.size());
+  // It is the shortest prefix of the full greedy reaching the target.
+  EXPECT_TRUE(std::equal(part.views.begin(), part.views.end(), full.views.begin()));
+  ASSERT_GE(part.views.size(), 2u);
+  EXPECT_LT(part.curve[part.views.size() - 2] * 200.0, static_cast<double>(need));
+}
+
+TEST(EvaluateGreedy, HandComputedCase) {
+  // 10 points; c0={0..4}, c1={4,5,6}, c2={0,1,7}, c3={8}; point 9 never covered.
+  // Greedy: c0 (5 new), c1 (2), c2 (1, tie with c3 -> lower index), c3 (1), then stops.
+  std::vector<std::uint8_t> dense(40, 0);
+  const auto set = [&](std::size_t col, std::initializer_list<int> rows) {
+    for (int r : rows) dense[col * 10 + static_cast<std::size_t>(r)] = 1;
+  };
+  set(0, {0, 1, 2, 3, 4});
+  set(1, {4, 5, 6});
+  set(2, {0, 1, 7});
+  set(3, {8});
+  const auto a = VisibilityMatrix::from_dense(10, 4, dense);
+  EXPECT_EQ(greedy_set_cover(a).views, (std::vector<std::size_t>{0, 1, 2, 3}));
+  const auto e = evaluate_greedy(a, 20);
+  ASSERT_EQ(e.curve.size(), 20u);
+  EXPECT_DOUBLE_EQ(e.curve[0], 0.5);
+  EXPECT_DOUBLE_EQ(e.curve[1], 0.7);
+  EXPECT_DOUBLE_EQ(e.curve[2], 0.8);
+  EXPECT_DOUBLE_EQ(e.curve[3], 0.9);
+  EXPECT_DOUBLE_EQ(e.curve[19], 0.9);
+  EXPECT_DOUBLE_EQ(e.c2, 0.7);
+  EXPECT_DOUBLE_EQ(e.c4, 0.9);
+  EXPECT_DOUBLE_EQ(e.c6, 0.9);
+  EXPECT_NEAR(e.auc, (0.5 + 0.7 + 0.8 + 17 * 0.9) / 20.0, 1e-12);
+  const auto e3 = evaluate_greedy(a, 3);  // C_4, C_6 still reported
+  EXPECT_EQ(e3.curve.size(), 3u);
+  EXPECT_DOUBLE_EQ(e3.c6, 0.9);
+  EXPECT_NEAR(e3.auc, 2.0 / 3.0, 1e-12);
+  EXPECT_THROW((void)evaluate_greedy(a, 0), Error);
+  const auto empty = evaluate_greedy(VisibilityMatrix(5), 20);
+  EXPECT_DOUBLE_EQ(empty.auc, 0.0);
+}
+
+SetCoverOptions budget_options(double target, std::uint64_t seed) {
+  SetCoverOptions o;
+  o.coverage_target = target;
+  o.time_limit = 0.0;
+  o.max_iterations = 3000;
+  o.max_no_improve = 600;
+  o.instances = 2;
+  o.seed = seed;
+  o.threads = 1;
+  return o;
+}
+
+TEST(SetCover, ExactAndVnsAgainstBruteForce) {
+  int feasible = 0, vns_optimal = 0, infeasible = 0, min_views_seen = 0;
+  for (std::uint64_t s = 0; s < 50; ++s) {
+    const double density = 0.10 + 0.05 * static_cast<double>(s % 6);
+    const double target = std::vector<double>{0.8, 0.9, 0.95, 1.0}[s % 4];
+    const auto a = random_matrix(30, 12, density, derive_seed(99, s), s % 5 != 0);
+    const std::size_t need = required_points(target, 30);
+    const BruteForce bf = brute_force(a, need);
+
+    ExactCoverOptions eo;
+    eo.coverage_target = target;
+    const auto ilp = exact_set_cover(a, eo);
+    auto vo = budget_options(target, s);
+    const auto vns = vns_set_cover(a, vo);
+    if (!bf.feasible) {
+      ++infeasible;
+      EXPECT_EQ(ilp.status, ExactCoverStatus::kInfeasible) << s;
+      EXPECT_EQ(vns.stop, CoverStop::kInfeasible) << s;
+      EXPECT_FALSE(vns.feasible());
+      EXPECT_LT(vns.best_achievable, target);
+      continue;
+    }
+    ++feasible;
+    ASSERT_EQ(ilp.status, ExactCoverStatus::kOptimal) << s;
+    EXPECT_EQ(static_cast<int>(ilp.views.size()), bf.min_views) << s;
+    EXPECT_EQ(ilp.lower_bound, ilp.views.size());
+    EXPECT_GE(covered_by(a, ilp.views), need) << s;
+    EXPECT_EQ(ilp.covered_points, covered_by(a, ilp.views));
+
+    ASSERT_TRUE(vns.feasible()) << s;
+    EXPECT_GE(static_cast<int>(vns.views.size()), bf.min_views) << s;
+    EXPECT_GE(covered_by(a, vns.views), need) << s;
+    EXPECT_EQ(vns.covered_points, covered_by(a, vns.views));
+    EXPECT_DOUBLE_EQ(vns.coverage, static_cast<double>(vns.covered_points) / 30.0);
+    if (static_cast<int>(vns.views.size()) == bf.min_views) ++vns_optimal;
+    min_views_seen = std::max(min_views_seen, bf.min_views);
+
+    // The secondary coverage reward picks the best-covering optimum.
+    eo.maximize_coverage = true;
+    const auto ilp2 = exact_set_cover(a, eo);
+    ASSERT_EQ(ilp2.status, ExactCoverStatus::kOptimal) << s;
+    EXPECT_EQ(static_cast<int>(ilp2.views.size()), bf.min_views) << s;
+    EXPECT_EQ(ilp2.covered_points, bf.best_covered_at_min) << s;
+  }
+  EXPECT_GE(feasible, 40);  // the instance mix must exercise the feasible case
+  EXPECT_GE(infeasible, 1);
+  EXPECT_GE(min_views_seen, 4);  // and instances that are not trivially small
+  EXPECT_GE(vns_optimal * 10, feasible * 9) << vns_optimal << " of " << feasible;
+  std::printf("feasible %d infeasible %d vns optimal %d largest optimum %d\n", feasible,
+              infeasible, vns_optimal, min_views_seen);
+}
+
+TEST(SetCover, MergesIdenticalRows) {
+  // Points 0..5 all seen by exactly {0, 1}; points 6..9 by {2}; point 10 by nothing.
+  std::vector<std::uint8_t> dense(11 * 3, 0);
+  for (int r = 0; r < 6; ++r) dense[0 * 11 + r] = dense[1 * 11 + r] = 1;
+  for (int r = 6; r < 10; ++r) dense[2 * 11 + r] = 1;
+  const auto a = VisibilityMatrix::from_dense(11, 3, dense);
+  ExactCoverOptions eo;
+  eo.coverage_target = 0.5;  // 6 points: one of c0, c1
+  const auto r = exact_set_cover(a, eo);
+  ASSERT_EQ(r.status, ExactCoverStatus::kOptimal);
+  EXPECT_EQ(r.merged_rows, 2u);
+  EXPECT_EQ(r.views.size(), 1u);
+  EXPECT_NE(r.views[0], 2u);
+  eo.coverage_target = 10.0 / 11.0;
+  EXPECT_EQ(exact_set_cover(a, eo).views.size(), 2u);
+  eo.coverage_target = 1.0;
+  EXPECT_EQ(exact_set_cover(a, eo).status, ExactCoverStatus::kInfeasible);
+}
+
+TEST(SetCover, InfeasibleTargetReported) {
+  const auto a = random_matrix(100, 20, 0.05, 3);
+  const double total = static_cast<double>(covered_by(a, naive_greedy(a, 1000))) / 100.0;
+  ASSERT_LT(total, 1.0);
+  auto o = budget_options(1.0, 1);
+  const auto r = vns_set_cover(a, o);
+  EXPECT_EQ(r.stop, CoverStop::kInfeasible);
+  EXPECT_DOUBLE_EQ(r.best_achievable, total);
+  EXPECT_DOUBLE_EQ(r.coverage, total);  // the greedy cover of everything coverable
+  EXPECT_EQ(r.total_iterations, 0u);
+}
+
+TEST(SetCover, TargetMetOnLargerInstances) {
+  for (std::uint64_t s = 0; s < 5; ++s) {
+    const auto a = random_matrix(2000, 150, 0.02, derive_seed(7, s));
+    auto o = budget_options(0.9, s);
+    o.max_iterations = 200;
+    const auto r = vns_set_cover(a, o);
+    ASSERT_TRUE(r.feasible());
+    EXPECT_GE(r.covered_points, required_points(0.9, 2000));
+    EXPECT_EQ(r.covered_points, covered_by(a, r.views));
+    // Never worse than the plain greedy to the same target.
+    EXPECT_LE(r.views.size(), greedy_set_cover(a, 1000, 0.9).views.size());
+  }
+}
+
+TEST(SetCover, DeterministicAcrossThreadCounts) {
+  const auto a = random_matrix(3000, 200, 0.015, 42);
+  auto o = budget_options(0.9, 1234);
+  o.instances = 4;
+  o.max_iterations = 150;
+  o.max_no_improve = 0;
+  o.threads = 1;
+  const auto r1 = vns_set_cover(a, o);
+  o.threads = 2;
+  const auto r2 = vns_set_cover(a, o);
+  EXPECT_EQ(r1.views, r2.views);
+  EXPECT_EQ(r1.best_instance, r2.best_instance);
+  EXPECT_EQ(r1.total_iterations, r2.total_iterations);
+  EXPECT_EQ(r1.stop, CoverStop::kIterationLimit);
+  o.seed = 4321;  // another seed explores differently (not necessarily a different answer)
+  const auto r3 = vns_set_cover(a, o);
+  EXPECT_GE(r3.covered_points, required_points(0.9, 3000));
+}
+
+TEST(SetCover, TrivialAndOptionChecks) {
+  const auto a = random_matrix(50, 10, 0.3, 8);
+  SetCoverOptions o;
+  EXPECT_TRUE(o.validate().empty());
+  o.coverage_target = 0.0;
+  EXPECT_FALSE(o.validate().empty());
+  EXPECT_THROW((void)vns_set_cover(a, o), Error);
+  o = SetCoverOptions{};
+  o.candidates = 0;
+  EXPECT_FALSE(o.validate().empty());
+  o = SetCoverOptions{};
+  o.time_limit = 0.0;
+  o.max_no_improve = 0;
+  EXPECT_FALSE(o.validate().empty());
+  ExactCoverOptions eo;
+  eo.time_limit = -1.0;
+  EXPECT_FALSE(eo.validate().empty());
+  EXPECT_THROW((void)exact_set_cover(a, eo), Error);
+
+  // A column covering everything: one view, proved optimal at once.
+  std::vector<std::uint8_t> dense(5 * 3, 0);
+  for (int r = 0; r < 5; ++r) dense[5 + r] = 1;
+  dense[0] = 1;
+  const auto one = VisibilityMatrix::from_dense(5, 3, dense);
+  const auto r = vns_set_cover(one, budget_options(1.0, 0));
+  EXPECT_EQ(r.views, (std::vector<std::size_t>{1}));
+  EXPECT_EQ(r.stop, CoverStop::kOptimal);
+}
+
+}  // namespace
+}  // namespace sightline

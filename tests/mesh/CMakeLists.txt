@@ -1,0 +1,2 @@
+sightline_add_test(test_mesh SOURCES test_mesh.cpp DEPS sightline_mesh)
+sightline_add_test(test_shapes SOURCES test_shapes.cpp DEPS sightline_mesh)

@@ -1,0 +1,1 @@
+sightline_add_test(test_planner SOURCES test_planner.cpp DEPS sightline_planner sightline_mesh)

@@ -1,0 +1,1 @@
+sightline_add_test(test_kinematics SOURCES test_kinematics.cpp DEPS sightline_robot)

@@ -1,0 +1,1 @@
+sightline_add_test(test_sampling SOURCES test_sampling.cpp DEPS sightline_sampling)

@@ -1,0 +1,1 @@
+sightline_add_test(test_sensor SOURCES test_scanner.cpp DEPS sightline_sensor)

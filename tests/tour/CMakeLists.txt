@@ -1,0 +1,1 @@
+sightline_add_test(test_tour SOURCES test_tour.cpp DEPS sightline_tour)
