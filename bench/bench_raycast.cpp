@@ -127,11 +127,12 @@ int main(int argc, char** argv) {
     const char* name;
     EmbreeStrategy strategy;
   };
-  const std::array<Variant, 4> variants = {
+  const std::array<Variant, 5> variants = {
       {{"batched_sorted_packet16", EmbreeStrategy::kPacket16Sorted},
        {"packet16_unsorted", EmbreeStrategy::kPacket16},
        {"stream_1M", EmbreeStrategy::kStream1M},
-       {"plain_rtcOccluded1", EmbreeStrategy::kSingle}}};
+       {"plain_rtcOccluded1", EmbreeStrategy::kSingle},
+       {"direction_sorted_packet16", EmbreeStrategy::kPacket16DirSorted}}};
 
   const auto t_build0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<RayCaster>> casters;
@@ -202,7 +203,9 @@ int main(int argc, char** argv) {
     }
     json << ",\n    {\"threads\": " << threads
          << ", \"ratio_batched_over_plain\": " << median(wall_rate[0]) / median(wall_rate[3])
-         << ", \"ratio_per_cpu_second\": " << median(cpu_rate[0]) / median(cpu_rate[3]) << "}";
+         << ", \"ratio_per_cpu_second\": " << median(cpu_rate[0]) / median(cpu_rate[3])
+         << ", \"ratio_direction_sorted_over_plain\": "
+         << median(wall_rate[4]) / median(wall_rate[3]) << "}";
   }
   json << "\n  ]\n}\n";
   std::cout << json.str();

@@ -154,7 +154,10 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   Cbc_setLogLevel(model.get(), 0);
   Cbc_setParameter(model.get(), "log", "0");
   Cbc_setParameter(model.get(), "slog", "0");
-  if (options.time_limit > 0.0) Cbc_setMaximumSeconds(model.get(), options.time_limit);
+  if (options.time_limit > 0.0) {
+    Cbc_setMaximumSeconds(model.get(), options.time_limit);
+    Cbc_setParameter(model.get(), "sec", std::to_string(options.time_limit).c_str());
+  }
 
   // Start from the plain greedy solution (x of its views, y of the rows they cover).
   {

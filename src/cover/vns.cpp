@@ -188,8 +188,8 @@ InstanceResult run_instance(const VisibilityMatrix& a, const detail::PointColumn
       for (std::size_t i = 0; i < n; ++i)
         if (dropped[i]) state.insert(out.best.views[i]);
       ++no_improve;
-      const std::size_t gmax =
-          o.max_discard == 0 ? n : static_cast<std::size_t>(o.max_discard);
+      const std::size_t gmax = o.max_discard == 0 ? static_cast<std::size_t>(o.discard)
+                                                  : static_cast<std::size_t>(o.max_discard);
       g = g >= gmax ? static_cast<std::size_t>(o.discard) : g + 1;
     }
   }

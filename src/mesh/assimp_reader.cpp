@@ -1,8 +1,8 @@
 // Fallback reader for the formats assimp knows (glTF/GLB, COLLADA, 3DS, FBX, ...). The scene
 // graph's transforms are applied (aiProcess_PreTransformVertices); points and lines are dropped.
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "mesh/mesh_readers.hpp"
 
@@ -16,10 +16,11 @@ bool assimp_supports(const std::string& extension) {
 RawMesh read_with_assimp(const std::filesystem::path& path) {
   Assimp::Importer importer;
   // Points and lines are removed rather than kept as separate meshes.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices |
-                         aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices |
+                                           aiProcess_SortByPType | aiProcess_ValidateDataStructure);
   if (scene == nullptr) {
     std::string why = importer.GetErrorString();
     for (char& c : why) {

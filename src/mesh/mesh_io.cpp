@@ -333,14 +333,17 @@ MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOption
     } else if (!ext.empty() && mesh_detail::assimp_supports(ext)) {
       if (fs::file_size(path, ec) == 0) throw Error("the file is empty");
       raw = mesh_detail::read_with_assimp(path);
+    } else if (ext.empty()) {
+      throw Error(
+          "unknown mesh format: the file name has no extension (supported: .ply .obj "
+          ".stl .off and the formats assimp reads)");
     } else {
       throw Error("unknown mesh format '" + ext +
                   "' (supported: .ply .obj .stl .off and the formats assimp reads)");
     }
     stats.format = ext.substr(1);
-    stats.reader = (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off")
-                       ? "sightline"
-                       : "assimp";
+    stats.reader =
+        (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") ? "sightline" : "assimp";
 
     for (std::size_t v = 0; v < raw.vertices.size(); ++v) {
       if (!raw.vertices[v].allFinite()) {

@@ -148,8 +148,8 @@ class LineTokens {
 
 /// "face F has index I but the mesh has N vertices".
 inline std::string index_problem(const std::string& what, std::int64_t index, std::size_t nv) {
-  return what + " has index " + std::to_string(index) + " but the mesh has " +
-         std::to_string(nv) + " vertices";
+  return what + " has index " + std::to_string(index) + " but the mesh has " + std::to_string(nv) +
+         " vertices";
 }
 
 }  // namespace sightline::mesh_detail

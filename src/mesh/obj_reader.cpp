@@ -54,18 +54,18 @@ RawMesh read_obj(std::string_view data) {
         } else if (i < 0) {
           idx = nv + i;
           if (idx < 0) {
-            throw Error("line " + std::to_string(lines.line()) + ": " +
-                        index_problem("face " + std::to_string(face_no), i,
-                                      static_cast<std::size_t>(nv)));
+            throw Error(
+                "line " + std::to_string(lines.line()) + ": " +
+                index_problem("face " + std::to_string(face_no), i, static_cast<std::size_t>(nv)));
           }
         } else {
-          throw Error("line " + std::to_string(lines.line()) + ": face " +
-                      std::to_string(face_no) + " has index 0 (OBJ indices start at 1)");
+          throw Error("line " + std::to_string(lines.line()) + ": face " + std::to_string(face_no) +
+                      " has index 0 (OBJ indices start at 1)");
         }
         if (idx > std::numeric_limits<std::uint32_t>::max()) {
-          throw Error("line " + std::to_string(lines.line()) + ": " +
-                      index_problem("face " + std::to_string(face_no), i,
-                                    static_cast<std::size_t>(nv)));
+          throw Error(
+              "line " + std::to_string(lines.line()) + ": " +
+              index_problem("face " + std::to_string(face_no), i, static_cast<std::size_t>(nv)));
         }
         poly.push_back(idx);
       }
@@ -82,9 +82,9 @@ RawMesh read_obj(std::string_view data) {
     }
   }
   if (worst_forward > static_cast<std::int64_t>(mesh.vertices.size())) {
-    throw Error("line " + std::to_string(worst_line) + ": " +
-                index_problem("face " + std::to_string(worst_face), worst_forward,
-                              mesh.vertices.size()));
+    throw Error(
+        "line " + std::to_string(worst_line) + ": " +
+        index_problem("face " + std::to_string(worst_face), worst_forward, mesh.vertices.size()));
   }
   return mesh;
 }

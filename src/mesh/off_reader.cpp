@@ -36,7 +36,8 @@ RawMesh read_off(std::string_view data) {
   auto take_counts = [&](LineTokens& tk, std::string_view first) {
     for (std::string_view s = first; !s.empty() && got < 3; s = tk.next()) {
       if (!parse_int(s, counts[got]) || counts[got] < 0) {
-        throw Error("line " + std::to_string(lines.line()) + ": bad count '" + std::string(s) + "'");
+        throw Error("line " + std::to_string(lines.line()) + ": bad count '" + std::string(s) +
+                    "'");
       }
       ++got;
     }
@@ -52,11 +53,10 @@ RawMesh read_off(std::string_view data) {
   const auto nf = static_cast<std::uint64_t>(counts[1]);
   // Each vertex line needs at least 6 bytes ("0 0 0\n"), each face line 2: refuse counts the
   // file cannot hold before allocating.
-  if (nv > data.size() / 6 + 1 || nf > data.size() / 2 + 1 ||
-      6 * nv + 2 * nf > data.size() + 2) {
+  if (nv > data.size() / 6 + 1 || nf > data.size() / 2 + 1 || 6 * nv + 2 * nf > data.size() + 2) {
     throw Error("truncated: the header declares " + std::to_string(nv) + " vertices and " +
-                std::to_string(nf) + " faces but the file has only " +
-                std::to_string(data.size()) + " bytes");
+                std::to_string(nf) + " faces but the file has only " + std::to_string(data.size()) +
+                " bytes");
   }
   RawMesh mesh;
   mesh.vertices.reserve(nv);
@@ -96,8 +96,7 @@ RawMesh read_off(std::string_view data) {
       std::int64_t idx = 0;
       if (s.empty()) {
         throw Error("line " + std::to_string(lines.line()) + ": face " + std::to_string(f) +
-                    " lists " + std::to_string(n) + " vertices but has only " +
-                    std::to_string(j));
+                    " lists " + std::to_string(n) + " vertices but has only " + std::to_string(j));
       }
       if (!parse_int(s, idx)) {
         throw Error("line " + std::to_string(lines.line()) + ": face " + std::to_string(f) +

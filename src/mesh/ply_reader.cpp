@@ -60,7 +60,9 @@ struct PlyElement {
 class BinaryReader {
  public:
   BinaryReader(std::string_view body, bool big_endian)
-      : p_(body.data()), end_(body.data() + body.size()), swap_(big_endian != (std::endian::native == std::endian::big)) {}
+      : p_(body.data()),
+        end_(body.data() + body.size()),
+        swap_(big_endian != (std::endian::native == std::endian::big)) {}
 
   [[nodiscard]] std::size_t remaining() const { return static_cast<std::size_t>(end_ - p_); }
 
@@ -75,14 +77,30 @@ class BinaryReader {
       for (std::size_t i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
     }
     switch (t) {
-      case PlyType::kInt8: out = static_cast<std::int8_t>(b[0]); break;
-      case PlyType::kUint8: out = b[0]; break;
-      case PlyType::kInt16: out = load<std::int16_t>(b); break;
-      case PlyType::kUint16: out = load<std::uint16_t>(b); break;
-      case PlyType::kInt32: out = load<std::int32_t>(b); break;
-      case PlyType::kUint32: out = load<std::uint32_t>(b); break;
-      case PlyType::kFloat32: out = load<float>(b); break;
-      case PlyType::kFloat64: out = load<double>(b); break;
+      case PlyType::kInt8:
+        out = static_cast<std::int8_t>(b[0]);
+        break;
+      case PlyType::kUint8:
+        out = b[0];
+        break;
+      case PlyType::kInt16:
+        out = load<std::int16_t>(b);
+        break;
+      case PlyType::kUint16:
+        out = load<std::uint16_t>(b);
+        break;
+      case PlyType::kInt32:
+        out = load<std::int32_t>(b);
+        break;
+      case PlyType::kUint32:
+        out = load<std::uint32_t>(b);
+        break;
+      case PlyType::kFloat32:
+        out = load<float>(b);
+        break;
+      case PlyType::kFloat64:
+        out = load<double>(b);
+        break;
     }
     return true;
   }
@@ -108,7 +126,9 @@ class BinaryReader {
 class ValueSource {
  public:
   ValueSource(PlyFormat f, std::string_view body, std::size_t first_line)
-      : ascii_(f == PlyFormat::kAscii), bin_(body, f == PlyFormat::kBinaryBE), tok_(body, first_line) {}
+      : ascii_(f == PlyFormat::kAscii),
+        bin_(body, f == PlyFormat::kBinaryBE),
+        tok_(body, first_line) {}
 
   /// Returns false at the end of data; throws on a malformed ASCII number.
   bool value(PlyType t, double& out) {
@@ -125,7 +145,9 @@ class ValueSource {
     if (!ascii_) return bin_.skip(type_size(t));
     return !tok_.next().empty();
   }
-  [[nodiscard]] std::size_t remaining() const { return ascii_ ? tok_.remaining() : bin_.remaining(); }
+  [[nodiscard]] std::size_t remaining() const {
+    return ascii_ ? tok_.remaining() : bin_.remaining();
+  }
   [[nodiscard]] bool ascii() const { return ascii_; }
 
  private:
@@ -244,12 +266,12 @@ RawMesh read_ply(std::string_view data) {
     if (e.props.empty()) continue;  // occupies no bytes
     std::uint64_t min_bytes = 0;    // per entry
     for (const PlyProperty& p : e.props) {
-      min_bytes += *format == PlyFormat::kAscii ? 2 : type_size(p.is_list ? p.count_type : p.value_type);
+      min_bytes +=
+          *format == PlyFormat::kAscii ? 2 : type_size(p.is_list ? p.count_type : p.value_type);
     }
     if (e.count > (body.size() + 1) / min_bytes) {
       throw Error("truncated: the header declares " + std::to_string(e.count) + " " + e.name +
-                  " entries but only " + std::to_string(body.size()) +
-                  " bytes follow the header");
+                  " entries but only " + std::to_string(body.size()) + " bytes follow the header");
     }
     if (e.name == "vertex") {
       vertex_el = &e;
@@ -325,10 +347,12 @@ RawMesh read_ply(std::string_view data) {
             throw Error(e.name + " " + std::to_string(i) + ": index " + std::to_string(v) +
                         " is not an integer");
           }
-          if (is_strip && (idx == -1 || (p.value_type == PlyType::kUint32 && idx == 0xFFFFFFFFLL))) {
+          if (is_strip &&
+              (idx == -1 || (p.value_type == PlyType::kUint32 && idx == 0xFFFFFFFFLL))) {
             idx = -1;  // strip restart
           } else if (idx < 0 || static_cast<std::uint64_t>(idx) >= nv) {
-            throw Error(index_problem((is_face ? "face " : "tristrip ") + std::to_string(i), idx, nv));
+            throw Error(
+                index_problem((is_face ? "face " : "tristrip ") + std::to_string(i), idx, nv));
           }
           poly.push_back(idx);
         }

@@ -17,7 +17,9 @@ std::uint32_t le_u32(const char* p) {
          (static_cast<std::uint32_t>(b[2]) << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
 }
 
-float le_f32(const char* p) { return std::bit_cast<float>(le_u32(p)); }
+float le_f32(const char* p) {
+  return std::bit_cast<float>(le_u32(p));
+}
 
 RawMesh read_binary(std::string_view data, std::uint64_t n) {
   RawMesh mesh;
@@ -104,7 +106,8 @@ RawMesh read_ascii(std::string_view data) {
     }
     ++facet;
   }
-  if (!ended) throw Error("truncated: the ASCII STL has no 'endsolid' after facet " + std::to_string(facet));
+  if (!ended)
+    throw Error("truncated: the ASCII STL has no 'endsolid' after facet " + std::to_string(facet));
   return mesh;
 }
 
@@ -125,10 +128,11 @@ RawMesh read_stl(std::string_view data) {
   }
   if (starts_with_solid(data)) {
     if (size >= 84 && data.find('\0') != std::string_view::npos) {
-      throw Error("truncated or corrupt: starts with 'solid' but is not ASCII, and as a binary STL "
-                  "its header says " + std::to_string(n) + " triangles (" +
-                  std::to_string(84 + 50 * n) + " bytes) but the file has " +
-                  std::to_string(size) + " bytes");
+      throw Error(
+          "truncated or corrupt: starts with 'solid' but is not ASCII, and as a binary STL "
+          "its header says " +
+          std::to_string(n) + " triangles (" + std::to_string(84 + 50 * n) +
+          " bytes) but the file has " + std::to_string(size) + " bytes");
     }
     return read_ascii(data);
   }

@@ -5,6 +5,7 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -97,8 +98,12 @@ class EmbreeCaster final : public RayCaster {
     raycast_detail::check_sizes("embree", targets.size(), hidden.size(), "targets", "hidden flags");
     if (targets.empty()) return;
     const FtzDazScope ftz;
-    if (strategy_ == EmbreeStrategy::kPacket16Sorted && targets.size() >= kSortThreshold) {
-      const std::vector<std::uint32_t> order = morton_order(targets);
+    const bool sorted = strategy_ == EmbreeStrategy::kPacket16Sorted ||
+                        strategy_ == EmbreeStrategy::kPacket16DirSorted;
+    if (sorted && targets.size() >= kSortThreshold) {
+      const std::vector<std::uint32_t> order = strategy_ == EmbreeStrategy::kPacket16Sorted
+                                                   ? morton_order(targets)
+                                                   : direction_order(origin, targets);
       trace(
           targets.size(),
           [&](std::size_t k) -> const Vec3& {
@@ -225,6 +230,52 @@ class EmbreeCaster final : public RayCaster {
     return order;
   }
 
+  // Indices of the targets ordered by the direction from `origin`: a 2-D Morton curve over the
+  // octahedral map of the unit sphere (16 bits per coordinate over the batch's extent).
+  static std::vector<std::uint32_t> direction_order(const Vec3& origin,
+                                                    std::span<const Vec3> targets) {
+    std::vector<std::array<double, 2>> uv(targets.size());
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const Vec3 d = targets[i] - origin;
+      const double l1 = std::abs(d.x()) + std::abs(d.y()) + std::abs(d.z());
+      double x = l1 > 0 ? d.x() / l1 : 0.0, y = l1 > 0 ? d.y() / l1 : 0.0;
+      if (d.z() < 0) {
+        const double fx = (1.0 - std::abs(y)) * (x >= 0 ? 1.0 : -1.0);
+        const double fy = (1.0 - std::abs(x)) * (y >= 0 ? 1.0 : -1.0);
+        x = fx;
+        y = fy;
+      }
+      uv[i] = {x, y};
+      for (int c = 0; c < 2; ++c) {
+        lo[c] = std::min(lo[c], uv[i][c]);
+        hi[c] = std::max(hi[c], uv[i][c]);
+      }
+    }
+    double scale[2];
+    for (int c = 0; c < 2; ++c) scale[c] = hi[c] > lo[c] ? 65535.0 / (hi[c] - lo[c]) : 0.0;
+    auto spread16 = [](std::uint64_t x) {
+      x &= 0xffffu;
+      x = (x | (x << 8)) & 0x00ff00ffu;
+      x = (x | (x << 4)) & 0x0f0f0f0fu;
+      x = (x | (x << 2)) & 0x33333333u;
+      x = (x | (x << 1)) & 0x55555555u;
+      return x;
+    };
+    std::vector<std::uint64_t> keyed(targets.size());
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const auto qx = static_cast<std::uint64_t>((uv[i][0] - lo[0]) * scale[0]);
+      const auto qy = static_cast<std::uint64_t>((uv[i][1] - lo[1]) * scale[1]);
+      keyed[i] = ((spread16(qx) | (spread16(qy) << 1)) << 32) | i;
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<std::uint32_t> order(targets.size());
+    for (std::size_t i = 0; i < keyed.size(); ++i) {
+      order[i] = static_cast<std::uint32_t>(keyed[i] & 0xffffffffu);
+    }
+    return order;
+  }
+
   // Float ray of the segment k: origin relative to the scene centre, unit direction, tfar in
   // metres = |target - origin| - tolerance. False when nothing of the segment is left.
   struct FloatRay {
@@ -251,6 +302,7 @@ class EmbreeCaster final : public RayCaster {
     rtcInitIntersectContext(&context);
     switch (strategy_) {
       case EmbreeStrategy::kPacket16Sorted:
+      case EmbreeStrategy::kPacket16DirSorted:
       case EmbreeStrategy::kPacket16:
         context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         trace_packets(n, origin_of, target_of, store, context);

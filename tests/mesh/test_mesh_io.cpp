@@ -60,8 +60,8 @@ class MeshIo : public ::testing::Test {
 };
 
 // The unit cube [0,10]^3 (mm) with outward quads (counter-clockwise seen from outside).
-const std::vector<Vec3> kCubeV = {{0, 0, 0},   {10, 0, 0},  {10, 10, 0}, {0, 10, 0},
-                                  {0, 0, 10},  {10, 0, 10}, {10, 10, 10}, {0, 10, 10}};
+const std::vector<Vec3> kCubeV = {{0, 0, 0},  {10, 0, 0},  {10, 10, 0},  {0, 10, 0},
+                                  {0, 0, 10}, {10, 0, 10}, {10, 10, 10}, {0, 10, 10}};
 const std::vector<std::vector<int>> kCubeQuads = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
                                                   {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
 std::vector<Tri> cube_triangles() {
@@ -72,7 +72,9 @@ std::vector<Tri> cube_triangles() {
   }
   return t;
 }
-TriangleMesh cube_mesh() { return TriangleMesh{kCubeV, cube_triangles()}; }
+TriangleMesh cube_mesh() {
+  return TriangleMesh{kCubeV, cube_triangles()};
+}
 
 // The tetrahedron (0,0,0), (1,0,0), (0,1,0), (0,0,1), outward.
 const std::vector<Vec3> kTetV = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -90,7 +92,8 @@ double signed_volume(const TriangleMesh& m) {
 double area_of(const TriangleMesh& m) {
   double a = 0.0;
   for (const auto& t : m.triangles) {
-    a += 0.5 * (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
+    a += 0.5 *
+         (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
   }
   return a;
 }
@@ -164,11 +167,13 @@ class Bytes {
 
 /// A PLY with extra properties and elements that a reader has to skip. `faces` are polygons,
 /// or, with strips, one tristrips list (-1 separated).
-std::string ply_file(Enc enc, const std::vector<Vec3>& v, const std::vector<std::vector<int>>& faces,
-                     bool strips = false) {
+std::string ply_file(Enc enc, const std::vector<Vec3>& v,
+                     const std::vector<std::vector<int>>& faces, bool strips = false) {
   std::ostringstream h;
   h << "ply\nformat "
-    << (enc == Enc::kAscii ? "ascii" : enc == Enc::kLE ? "binary_little_endian" : "binary_big_endian")
+    << (enc == Enc::kAscii ? "ascii"
+        : enc == Enc::kLE  ? "binary_little_endian"
+                           : "binary_big_endian")
     << " 1.0\ncomment test file\nelement vertex " << v.size()
     << "\nproperty float x\nproperty uchar red\nproperty float y\nproperty float z\n"
        "property double confidence\n";
@@ -268,7 +273,9 @@ TriangleMesh grid_box(int n, bool skip_top) {
           m.vertices.push_back(p);
         }
       }
-      const auto id = [&](int i, int j) { return base + static_cast<std::uint32_t>(i * (n + 1) + j); };
+      const auto id = [&](int i, int j) {
+        return base + static_cast<std::uint32_t>(i * (n + 1) + j);
+      };
       for (int i = 0; i < n; ++i) {
         for (int j = 0; j < n; ++j) {
           // (u, w) is right-handed about +axis: counter-clockwise seen from +axis.
@@ -318,7 +325,9 @@ TEST_F(MeshIo, PlyAsciiBinaryLeBeAndStripsGiveTheSameCube) {
 
 TEST_F(MeshIo, ObjQuadsNegativeIndicesCrlf) {
   std::string obj = "# cube\r\nmtllib x.mtl\r\no cube\r\n";
-  for (const Vec3& p : kCubeV) obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\r\n";
+  for (const Vec3& p : kCubeV)
+    obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+           std::to_string(p.z()) + "\r\n";
   obj += "vt 0 0\r\nvn 0 0 1\r\ng faces\r\nusemtl m\r\ns off\r\n";
   for (std::size_t f = 0; f < kCubeQuads.size(); ++f) {
     obj += "f";
@@ -382,11 +391,13 @@ TEST_F(MeshIo, StlAsciiAndBinaryIncludingSolidHeader) {
 
 TEST_F(MeshIo, OffWithCommentsAndColours) {
   std::string off = "OFF\r\n# a cube\r\n8 6 12\r\n";
-  for (const Vec3& p : kCubeV) off += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\r\n";
+  for (const Vec3& p : kCubeV)
+    off +=
+        std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\r\n";
   off += "\r\n";
   for (const auto& q : kCubeQuads) {
-    off += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) + " " +
-           std::to_string(q[3]) + " 255 0 0  # red\r\n";
+    off += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) +
+           " " + std::to_string(q[3]) + " 255 0 0  # red\r\n";
   }
   const auto r = load_mesh(write("cube.off", off));
   expect_cube(r);
@@ -454,9 +465,12 @@ TEST_F(MeshIo, BadInputThrowsOneLineErrorNamingTheFile) {
   const TriangleMesh cube = cube_mesh();
   const std::string stlb = stl_binary(cube, "x");
   std::string off = "OFF\n8 6 0\n";
-  for (const Vec3& p : kCubeV) off += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
+  for (const Vec3& p : kCubeV)
+    off += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
   std::string off_faces;
-  for (const auto& q : kCubeQuads) off_faces += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) + " " + std::to_string(q[3]) + "\n";
+  for (const auto& q : kCubeQuads)
+    off_faces += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " +
+                 std::to_string(q[2]) + " " + std::to_string(q[3]) + "\n";
   // ASCII PLY: cut off after the 10th face line.
   std::string ascii_cut = ascii;
   {
@@ -491,12 +505,13 @@ TEST_F(MeshIo, BadInputThrowsOneLineErrorNamingTheFile) {
   const std::string huge_ply =
       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
       "property float y\nproperty float z\nelement face 4000000000\n"
-      "property list uchar int vertex_indices\nend_header\n" + le.substr(le.find("end_header\n") + 11, 100);
+      "property list uchar int vertex_indices\nend_header\n" +
+      le.substr(le.find("end_header\n") + 11, 100);
   const std::string huge_list =
       "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
       "property float y\nproperty float z\nelement face 1\n"
-      "property list uint int vertex_indices\nend_header\n" + std::string(36, '\0') +
-      std::string("\xff\xff\xff\x7f", 4) + std::string(12, '\0');
+      "property list uint int vertex_indices\nend_header\n" +
+      std::string(36, '\0') + std::string("\xff\xff\xff\x7f", 4) + std::string(12, '\0');
   const std::string strip_bad = ply_file(Enc::kLE, kCubeV, {{0, 1, 2, -1, 3, 8, 4}}, true);
 
   struct Case {
@@ -513,7 +528,8 @@ TEST_F(MeshIo, BadInputThrowsOneLineErrorNamingTheFile) {
       {"cut_bin.stl", stlb.substr(0, stlb.size() - 10), "truncated"},
       {"cut_solid_bin.stl", stl_binary(cube, "solid x").substr(0, 600), "truncated"},
       {"short.stl", stlb.substr(0, 50), "truncated"},
-      {"cut_ascii.stl", stl_ascii(cube).substr(0, stl_ascii(cube).find("endloop", 600)), "truncated"},
+      {"cut_ascii.stl", stl_ascii(cube).substr(0, stl_ascii(cube).find("endloop", 600)),
+       "truncated"},
       {"no_endsolid.stl", stl_ascii(cube).substr(0, stl_ascii(cube).find("endsolid")), "truncated"},
       {"cut.off", off + off_faces.substr(0, off_faces.size() - 20), "truncated"},
       {"cut_vertices.off", off.substr(0, 40), "truncated"},
@@ -687,7 +703,8 @@ TEST_F(MeshIo, OrientOnOpenSurfaceKeepsTheMajority) {
   MeshStatistics s0;
   box = clean_mesh(box, false, s0);
   TriangleMesh bad = box;
-  for (std::size_t t : {4U, 17U, 40U, 41U, 77U}) std::swap(bad.triangles[t][1], bad.triangles[t][2]);
+  for (std::size_t t : {4U, 17U, 40U, 41U, 77U})
+    std::swap(bad.triangles[t][1], bad.triangles[t][2]);
   MeshStatistics s;
   const TriangleMesh detected = clean_mesh(bad, false, s);
   EXPECT_EQ(s.inconsistent_edges, brute_inconsistent(bad));

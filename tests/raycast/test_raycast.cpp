@@ -47,8 +47,8 @@ std::vector<std::unique_ptr<RayCaster>> all_casters(const TriangleMesh& mesh,
 }
 
 const char* strategy_label(std::size_t k) {
-  static const char* labels[] = {"embree", "embree-packet16", "embree-stream", "embree-single",
-                                 "brute-force"};
+  static const char* labels[] = {"embree",        "embree-packet16",         "embree-stream",
+                                 "embree-single", "embree-direction-sorted", "brute-force"};
   return labels[k];
 }
 
@@ -243,7 +243,7 @@ TEST(RayCaster, ConvexBoxNearFacesVisibleFarFacesHidden) {
   std::size_t checked = 0, hidden_count = 0;
   for (const Vec3& vl : viewers_local) {
     const Vec3 viewer = pose.apply(vl);
-    std::vector<std::uint8_t> results[5];
+    std::vector<std::uint8_t> results[6];
     for (std::size_t k = 0; k < casters.size(); ++k) results[k] = run(*casters[k], viewer, targets);
     for (std::size_t i = 0; i < local.size(); ++i) {
       const int expected = convex_expectation(vl, local[i].p, local[i].normals);
@@ -383,6 +383,24 @@ TEST(RayCaster, OriginPerSegmentMatchesSingleOrigin) {
     }
     EXPECT_GT(count, 50u);
     EXPECT_LT(count, perm.size() - 50);
+  }
+}
+
+TEST(RayCaster, TargetOrderDoesNotMatter) {
+  Rng rng(15);
+  const TriangleMesh mesh = grid_box(Vec3(0.2, 0.1, 0.15), 3, random_pose(rng, 0.02));
+  std::vector<Vec3> targets;
+  for (int k = 0; k < 3000; ++k) targets.push_back(0.14 * random_unit(rng));
+  std::vector<std::size_t> perm(targets.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+  portable_shuffle(perm.begin(), perm.end(), rng);
+  std::vector<Vec3> shuffled;
+  for (std::size_t i : perm) shuffled.push_back(targets[i]);
+  for (const auto& caster : all_casters(mesh)) {
+    const Vec3 origin = 0.361 * random_unit(rng);
+    const auto a = run(*caster, origin, targets);
+    const auto b = run(*caster, origin, shuffled);
+    for (std::size_t i = 0; i < perm.size(); ++i) ASSERT_EQ(b[i], a[perm[i]]) << caster->name();
   }
 }
 

@@ -58,9 +58,9 @@ struct SetCoverOptions {
   std::size_t max_no_improve = 1000; ///< l_max, non-improving rounds before stopping; 0 = no limit
   std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
   int discard = 2;                   ///< g, elements discarded per round (>= 1)
-  int max_discard = 0;    ///< the discard size grows by one per non-improving round up to this,
-                          ///< then cycles back to `discard` (0 = up to the solution size;
-                          ///< = discard: fixed, as in the paper)
+  int max_discard = 0;    ///< if > discard, the discard size grows by one per non-improving
+                          ///< round up to this, then cycles back to `discard`; 0 = fixed at
+                          ///< `discard`, as in the paper
   int candidates = 4;     ///< k, the insertion picks uniformly among the k best columns (>= 1)
   int instances = 4;      ///< independent runs with seeds derive_seed(seed, i); best kept
   std::uint64_t seed = 0;

@@ -23,19 +23,19 @@ struct MeshLoadOptions {
 struct MeshStatistics {
   std::size_t vertices = 0;
   std::size_t triangles = 0;
-  std::size_t input_triangles = 0;       ///< as read from the file (after strip expansion)
-  std::size_t degenerate_dropped = 0;    ///< zero-area or repeated-index triangles removed
-  std::size_t duplicates_dropped = 0;    ///< triangles with the same vertex set as an earlier one
-  std::size_t boundary_edges = 0;        ///< edges used by one triangle
-  std::size_t non_manifold_edges = 0;    ///< edges used by three or more triangles
-  std::size_t components = 0;            ///< edge-connected components
-  std::size_t inconsistent_edges = 0;    ///< manifold edges whose two triangles disagree in winding
-  std::size_t flipped_triangles = 0;     ///< triangles re-oriented by `orient`
-  double area = 0.0;                     ///< m^2
-  BoundingBox bounds;                    ///< m, after units/fit
-  double scale_applied = 1.0;            ///< file units -> metres, including fit
-  std::string format;                    ///< "ply", "obj", "stl", "off"
-  std::string reader;                    ///< "assimp" or "sightline"
+  std::size_t input_triangles = 0;     ///< as read from the file (after strip expansion)
+  std::size_t degenerate_dropped = 0;  ///< zero-area or repeated-index triangles removed
+  std::size_t duplicates_dropped = 0;  ///< triangles with the same vertex set as an earlier one
+  std::size_t boundary_edges = 0;      ///< edges used by one triangle
+  std::size_t non_manifold_edges = 0;  ///< edges used by three or more triangles
+  std::size_t components = 0;          ///< edge-connected components
+  std::size_t inconsistent_edges = 0;  ///< manifold edges whose two triangles disagree in winding
+  std::size_t flipped_triangles = 0;   ///< triangles re-oriented by `orient`
+  double area = 0.0;                   ///< m^2
+  BoundingBox bounds;                  ///< m, after units/fit
+  double scale_applied = 1.0;          ///< file units -> metres, including fit
+  std::string format;                  ///< "ply", "obj", "stl", "off", else the extension
+  std::string reader;                  ///< "assimp" or "sightline"
 };
 
 struct MeshLoadResult {
@@ -43,11 +43,27 @@ struct MeshLoadResult {
   MeshStatistics stats;
 };
 
+/// Reads a mesh by its extension (case-insensitive): .ply .obj .stl .off with the project's own
+/// readers (stats.reader "sightline"), any other extension assimp knows (.glb .gltf .dae .3ds
+/// .fbx ...) with assimp ("assimp"). Then checks, cleans (clean_mesh, in file units), scales by
+/// the units and fits. Throws Error "FILE: problem" for a missing, empty, truncated or malformed
+/// file, an unknown extension, a non-finite coordinate ("vertex I", 0-based), a face index out of
+/// range ("face F has index I", F 0-based; OBJ messages add the line and quote the index as
+/// written), invalid options, or no triangles left after cleaning. Counts in headers are checked
+/// against the file size before anything is allocated.
 MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 
-/// Cleaning on an in-memory mesh (what load_mesh does after reading): drops degenerate and
-/// duplicate triangles and unreferenced vertices, merges exactly coincident vertices, computes
-/// topology statistics, and re-orients when asked. `stats` gets the counts.
+/// Cleaning on an in-memory mesh (what load_mesh does after reading): merges exactly coincident
+/// vertices (the lowest index represents them), drops degenerate triangles (repeated index after
+/// merging, or |cross| <= 1e-14 * longest edge^2), duplicate triangles (the same vertex set as an
+/// earlier one, any order or winding; the first stays) and unreferenced vertices, keeping the
+/// input order otherwise; computes topology statistics. With `orient`: per patch of triangles
+/// connected by manifold edges (BFS from its lowest-index triangle), neighbours are flipped to
+/// agree, and the patch keeps the orientation of the majority of its input triangles; a closed
+/// component (no boundary or non-manifold edge) is then flipped as a whole if its signed volume is
+/// negative, so its normals point outward. Open components have no inside and keep their majority
+/// orientation. `stats` gets the counts; the result may have zero triangles (load_mesh treats that
+/// as an error). Throws Error if `mesh` fails validate().
 TriangleMesh clean_mesh(const TriangleMesh& mesh, bool orient, MeshStatistics& stats);
 
 /// Writes a mesh as binary PLY (atomically).

@@ -1,5 +1,7 @@
 // Line of sight (SPEC 5). Occlusion queries against one triangle mesh, built once. Two
 // implementations behind one interface: Embree 3 (the product) and brute force (the test oracle).
+// Triangles are two-sided (the incidence test is the sensor's job, not line of sight). Design
+// notes, tolerance and throughput: docs/raycast.md.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +26,9 @@ class RayCaster {
  public:
   virtual ~RayCaster() = default;
   /// hidden[i] = 1 iff the segment from `origin` to targets[i] (shortened by end_tolerance at the
-  /// target) intersects a triangle, else 0. Sizes of targets and hidden must match.
+  /// target) intersects a triangle, else 0 (also 0 when the segment is not longer than the
+  /// tolerance). Sizes of targets and hidden must match (else Error). Large batches are traced
+  /// in an internal coherent order; the order of the targets does not matter.
   virtual void occluded(const Vec3& origin, std::span<const Vec3> targets,
                         std::span<std::uint8_t> hidden) const = 0;
   /// Same with one origin per segment.

@@ -50,12 +50,12 @@ struct MeasurementSpec {
 /// Why a point fails (or passes) a device's geometric tests.
 enum class PointCheck : std::uint8_t {
   kVisible = 0,  ///< passes frustum, incidence and resolution (line of sight not yet tested)
-  kTooNear,
-  kTooFar,
-  kOutsideFovX,
-  kOutsideFovY,
-  kIncidence,   ///< angle(n, o - p) >= theta_max (also back faces)
-  kResolution,  ///< |p - o| * dphi / cos(theta) > delta_max
+  kTooNear,      ///< q_z < z_near (also points behind the device)
+  kTooFar,       ///< q_z > z_far
+  kOutsideFovX,  ///< |atan(q_x / q_z)| > fov_x / 2
+  kOutsideFovY,  ///< |atan(q_y / q_z)| > fov_y / 2
+  kIncidence,    ///< angle(n, o - p) >= theta_max (also back faces)
+  kResolution,   ///< |p - o| * dphi / cos(theta) > delta_max
 };
 
 /// A scanner: visibility v = v_projector AND fuse(v_camera...), every term including its own line

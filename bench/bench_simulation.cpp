@@ -1,0 +1,80 @@
+// Dense simulation speed (issue "Foundation", Performance): one Gocator view of a 200 mm part at
+// 1 mm (SPEC 5, 6). Usage: bench_simulation [MESH] (default ../shared/models/dragon_100k.obj).
+// 100 random valid poses: a random surface point p, the scanner at p + n (z_n + z_f)/2 looking
+// along -n with a random roll, kept if it measures at least one point. Prints JSON: per-view
+// milliseconds (median, 1 thread), the batch of 100 on 1 and 2 threads, rays/s.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "sightline/core/random.hpp"
+#include "sightline/mesh/mesh_io.hpp"
+#include "sightline/raycast/ray_caster.hpp"
+#include "sightline/sampling/surface_points.hpp"
+#include "sightline/visibility/simulation.hpp"
+
+using namespace sightline;
+
+static double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int main(int argc, char** argv) {
+  const std::string path =
+      argc > 1 ? argv[1] : std::string(SIGHTLINE_SOURCE_DIR) + "/../shared/models/dragon_100k.obj";
+  if (!std::filesystem::exists(path)) {
+    std::fprintf(stderr, "bench_simulation: %s not found\n", path.c_str());
+    return 2;
+  }
+  MeshLoadOptions mo;
+  mo.fit_length = 0.2;
+  const MeshLoadResult loaded = load_mesh(path, mo);
+  SamplingOptions so;
+  so.delta_max = 1e-3;
+  const SurfacePoints pts = sample_surface(loaded.mesh, so).points;
+  const auto caster = make_embree_caster(loaded.mesh);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  const double r_mid = 0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
+  SimulationOptions sim;
+  sim.threads = 1;
+
+  Rng rng(42);
+  std::vector<Pose> views;
+  while (views.size() < 100) {
+    const std::size_t i = uniform_index(rng, pts.size());
+    const Pose v = pose_looking_along(pts.positions[i] + r_mid * pts.normals[i], -pts.normals[i],
+                                      6.283185307 * uniform01(rng));
+    if (simulate_views(scene, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0) views.push_back(v);
+  }
+  std::vector<double> per_view_ms;
+  std::size_t rays = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    for (const Pose& v : views) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const SimulationResult r = simulate_views(scene, scanner, std::vector<Pose>{v}, sim);
+      per_view_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (rep == 0) rays += r.rays_cast;
+    }
+  }
+  auto batch = [&](int threads) {
+    SimulationOptions o;
+    o.threads = threads;
+    std::vector<double> secs;
+    for (int rep = 0; rep < 5; ++rep) secs.push_back(simulate_views(scene, scanner, views, o).seconds);
+    return median(secs);
+  };
+  const double b1 = batch(1), b2 = batch(2);
+  std::printf(
+      "{\"mesh\": \"%s\", \"points\": %zu, \"triangles\": %zu, \"views\": %zu,\n"
+      " \"per_view_ms_median_1thread\": %.4f, \"rays_per_view_mean\": %.1f,\n"
+      " \"batch100_seconds_1thread\": %.4f, \"batch100_seconds_2threads\": %.4f,\n"
+      " \"rays_per_second_1thread\": %.4g, \"rays_per_second_2threads\": %.4g}\n",
+      path.c_str(), pts.size(), loaded.mesh.num_triangles(), views.size(), median(per_view_ms),
+      double(rays) / views.size(), b1, b2, double(rays) / b1, double(rays) / b2);
+  return 0;
+}

@@ -1,0 +1,469 @@
+// Cell description: YAML reading (yaml-cpp stays in this file) and the cell's kinematics.
+#include "sightline/robot/cell.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "sightline/core/error.hpp"
+#include "sightline/core/units.hpp"
+#include "sightline/mesh/mesh_io.hpp"
+#include "sightline/mesh/shapes.hpp"
+
+namespace sightline {
+
+Iso3 pose_from_xyz_rpy(const Vec3& xyz, const Vec3& rpy) {
+  Iso3 t = Iso3::Identity();
+  t.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = xyz;
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics of the cell.
+
+int Cell::num_axes() const {
+  return 6 * static_cast<int>(robots.size()) + (part.mount == PartMount::kTurntable ? 1 : 0);
+}
+
+int Cell::turntable_axis() const {
+  return part.mount == PartMount::kTurntable ? 6 * static_cast<int>(robots.size()) : -1;
+}
+
+std::vector<std::string> Cell::axis_names() const {
+  std::vector<std::string> out;
+  for (const CellRobot& r : robots) {
+    for (int j = 0; j < 6; ++j) {
+      out.push_back(r.name + "/" + (r.model ? r.model->joint_names()[j] : "joint_" + std::to_string(j + 1)));
+    }
+  }
+  if (turntable_axis() >= 0) out.emplace_back("turntable");
+  return out;
+}
+
+std::vector<double> Cell::axis_lower() const {
+  std::vector<double> out;
+  for (const CellRobot& r : robots) out.insert(out.end(), r.limits.lower.begin(), r.limits.lower.end());
+  if (turntable_axis() >= 0) out.push_back(part.turntable.lower);
+  return out;
+}
+
+std::vector<double> Cell::axis_upper() const {
+  std::vector<double> out;
+  for (const CellRobot& r : robots) out.insert(out.end(), r.limits.upper.begin(), r.limits.upper.end());
+  if (turntable_axis() >= 0) out.push_back(part.turntable.upper);
+  return out;
+}
+
+std::vector<double> Cell::axis_speeds() const {
+  std::vector<double> out;
+  for (const CellRobot& r : robots) {
+    out.insert(out.end(), r.limits.max_speed.begin(), r.limits.max_speed.end());
+  }
+  if (turntable_axis() >= 0) out.push_back(part.turntable.max_speed);
+  return out;
+}
+
+bool Cell::within_limits(const CellConfiguration& q) const {
+  if (static_cast<int>(q.size()) != num_axes()) return false;
+  const auto lo = axis_lower(), hi = axis_upper();
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (!(q[i] >= lo[i] && q[i] <= hi[i])) return false;
+  }
+  return true;
+}
+
+Joints Cell::robot_joints(const CellConfiguration& q, int robot) const {
+  Joints j{};
+  for (int i = 0; i < 6; ++i) j[i] = q.at(static_cast<std::size_t>(axis_offset(robot) + i));
+  return j;
+}
+
+Iso3 Cell::world_T_tool0(const CellConfiguration& q, int robot) const {
+  const CellRobot& r = robots.at(static_cast<std::size_t>(robot));
+  return r.world_T_base * forward_kinematics(r.opw, robot_joints(q, robot));
+}
+
+Iso3 Cell::world_T_part(const CellConfiguration& q) const {
+  switch (part.mount) {
+    case PartMount::kRobot:
+      return world_T_tool0(q, part.robot) * part.tool0_T_part;
+    case PartMount::kTable:
+      return part.world_T_part;
+    case PartMount::kTurntable: {
+      const double a = q.at(static_cast<std::size_t>(turntable_axis()));
+      return part.turntable.world_T_axis * Eigen::AngleAxisd(a, Vec3::UnitZ()) *
+             part.turntable.table_T_part;
+    }
+  }
+  return Iso3::Identity();
+}
+
+Iso3 Cell::world_T_scanner(const CellConfiguration& q) const {
+  return world_T_tool0(q, scanner.robot) * scanner.tool0_T_scanner;
+}
+
+Iso3 Cell::part_T_scanner(const CellConfiguration& q) const {
+  return world_T_part(q).inverse() * world_T_scanner(q);
+}
+
+std::string Cell::validate() const {
+  const int n = static_cast<int>(robots.size());
+  if (n == 0) return "the cell has no robot";
+  for (const CellRobot& r : robots) {
+    if (!r.model) return "robot '" + r.name + "' has no URDF model";
+    if (r.model->dof() != 6) return "robot '" + r.name + "' does not have 6 axes";
+    if (auto e = r.opw.validate(); !e.empty()) return "robot '" + r.name + "': " + e;
+    if (auto e = r.limits.validate(); !e.empty()) return "robot '" + r.name + "': " + e;
+  }
+  if (scanner.robot < 0 || scanner.robot >= n) return "the scanner is not mounted on a robot";
+  if (!(scanner.box_size.array() >= 0).all()) return "the scanner box has a negative side";
+  if (part.mount == PartMount::kRobot) {
+    if (part.robot < 0 || part.robot >= n) return "the part robot index is out of range";
+    if (part.robot == scanner.robot) return "the part and the scanner are on the same robot";
+  }
+  if (part.mount == PartMount::kTurntable) {
+    const Turntable& t = part.turntable;
+    if (!(t.lower <= t.upper)) return "turntable: lower limit above the upper limit";
+    if (!(t.max_speed > 0)) return "turntable: speed must be > 0";
+    if (!(t.radius >= 0 && t.thickness >= 0)) return "turntable: negative radius or thickness";
+  }
+  if (static_cast<int>(home.size()) != num_axes()) {
+    return "home has " + std::to_string(home.size()) + " axes, the cell has " +
+           std::to_string(num_axes());
+  }
+  if (!within_limits(home)) return "home is outside the joint limits";
+  if (!(sampling.size.array() >= 0).all() || !sampling.size.allFinite()) {
+    return "sampling: size must be finite and >= 0";
+  }
+  if (!(sampling.range.array() >= 0).all() || !sampling.range.allFinite()) {
+    return "sampling: range must be finite and >= 0";
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+// YAML.
+
+namespace {
+
+struct Reader {
+  std::string file;
+  std::filesystem::path dir;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& what) const {
+    std::string where;
+    if (n.IsDefined() && n.Mark().line >= 0) where = " (line " + std::to_string(n.Mark().line + 1) + ")";
+    throw Error(with_file(file, what + where));
+  }
+  double number(const YAML::Node& n, const std::string& what) const {
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) fail(n, what + ": not a finite number");
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(n, what + ": expected a number");
+    }
+  }
+  std::string text(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) fail(n, what + ": expected a string");
+    return n.as<std::string>();
+  }
+  std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& what) const {
+    if (!n.IsSequence() || (count > 0 && n.size() != count)) {
+      fail(n, what + ": expected a list of " + (count ? std::to_string(count) + " " : "") + "numbers");
+    }
+    std::vector<double> v;
+    for (std::size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], what));
+    return v;
+  }
+  Vec3 vec3(const YAML::Node& n, const std::string& what) const {
+    const auto v = numbers(n, 3, what);
+    return Vec3(v[0], v[1], v[2]);
+  }
+  // {position: [x,y,z] m, rpy_deg: [r,p,y] deg}; both optional.
+  Iso3 pose(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsDefined() || n.IsNull()) return Iso3::Identity();
+    if (!n.IsMap()) fail(n, what + ": expected {position: [x, y, z], rpy_deg: [r, p, y]}");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (k != "position" && k != "rpy_deg") fail(kv.first, what + ": unknown key '" + k + "'");
+    }
+    const Vec3 p = n["position"] ? vec3(n["position"], what + ".position") : Vec3::Zero();
+    Vec3 rpy = n["rpy_deg"] ? vec3(n["rpy_deg"], what + ".rpy_deg") : Vec3::Zero();
+    rpy *= deg2rad(1.0);
+    return pose_from_xyz_rpy(p, rpy);
+  }
+  std::filesystem::path path(const YAML::Node& n, const std::string& what) const {
+    std::filesystem::path p = text(n, what);
+    if (p.is_relative()) p = dir / p;
+    return p.lexically_normal();
+  }
+};
+
+OpwParameters opw_preset(const std::string& name, bool& found) {
+  found = true;
+  if (name == "irb6700_235_265") return OpwParameters::irb6700_235_265();
+  if (name == "irb4600_60_205") return OpwParameters::irb4600_60_205();
+  if (name == "irb2600_12_165") return OpwParameters::irb2600_12_165();
+  found = false;
+  return {};
+}
+
+// Largest tool0 position difference (m) between the OPW model and the URDF chain over a few
+// fixed configurations.
+double opw_chain_mismatch(const OpwParameters& p, const RobotModel& m) {
+  const Joints qs[] = {{0, 0, 0, 0, 0, 0},
+                       {0.1, 0.2, 0.3, 0.4, 0.5, 0.6},
+                       {-0.5, 0.4, -0.9, 1.2, -0.7, 2.0},
+                       {1.0, -0.3, 0.2, -2.5, 1.1, -1.5}};
+  double worst = 0.0;
+  for (const Joints& q : qs) {
+    const Iso3 a = forward_kinematics(p, q), b = m.tip_pose(q);
+    worst = std::max(worst, (a.translation() - b.translation()).norm());
+    worst = std::max(worst, (a.linear() - b.linear()).norm());
+  }
+  return worst;
+}
+
+TriangleMesh transformed(TriangleMesh m, const Iso3& t) {
+  m.transform(Pose(t));
+  return m;
+}
+
+}  // namespace
+
+Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh) {
+  const Reader rd{path.string(), path.parent_path()};
+  YAML::Node root;
+  try {
+    if (!std::filesystem::is_regular_file(path)) throw Error(with_file(path.string(), "no such cell file"));
+    root = YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    throw Error(with_file(path.string(), "YAML error at line " + std::to_string(e.mark.line + 1) +
+                                             ": " + e.msg));
+  }
+  if (!root.IsMap()) throw Error(with_file(path.string(), "expected a map at the top level"));
+  for (const auto& kv : root) {
+    static const char* kKeys[] = {"name", "robots", "scanner", "part", "home", "obstacles", "sampling"};
+    const std::string k = kv.first.as<std::string>();
+    if (std::find(std::begin(kKeys), std::end(kKeys), k) == std::end(kKeys)) {
+      rd.fail(kv.first, "unknown key '" + k + "'");
+    }
+  }
+
+  Cell cell;
+  cell.source = path;
+  cell.name = root["name"] ? rd.text(root["name"], "name") : path.stem().string();
+  cell.part_mesh = part_mesh;
+
+  // Robots.
+  const YAML::Node robots = root["robots"];
+  if (!robots || !robots.IsSequence() || robots.size() == 0) rd.fail(root, "'robots' must be a non-empty list");
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const YAML::Node r = robots[i];
+    const std::string w = "robots[" + std::to_string(i) + "]";
+    if (!r.IsMap()) rd.fail(r, w + ": expected a map");
+    CellRobot cr;
+    cr.name = r["name"] ? rd.text(r["name"], w + ".name") : "robot" + std::to_string(i + 1);
+    if (index.count(cr.name)) rd.fail(r, w + ": duplicate robot name '" + cr.name + "'");
+    if (!r["urdf"]) rd.fail(r, w + ": missing 'urdf'");
+    cr.urdf = rd.path(r["urdf"], w + ".urdf");
+    cr.model = std::make_shared<RobotModel>(RobotModel::load(cr.urdf));
+    if (cr.model->dof() != 6) rd.fail(r, w + ": the URDF chain has " + std::to_string(cr.model->dof()) + " axes, not 6");
+    cr.limits = cr.model->limits();
+    const YAML::Node opw = r["opw"];
+    if (!opw) rd.fail(r, w + ": missing 'opw' (a preset name or the parameters)");
+    if (opw.IsScalar()) {
+      bool found = false;
+      cr.opw_preset = opw.as<std::string>();
+      cr.opw = opw_preset(cr.opw_preset, found);
+      if (!found) {
+        rd.fail(opw, w + ".opw: unknown preset '" + cr.opw_preset +
+                         "' (irb6700_235_265, irb4600_60_205, irb2600_12_165)");
+      }
+    } else if (opw.IsMap()) {
+      OpwParameters& p = cr.opw;
+      const std::pair<const char*, double*> fields[] = {{"a1", &p.a1}, {"a2", &p.a2}, {"b", &p.b},
+                                                        {"c1", &p.c1}, {"c2", &p.c2}, {"c3", &p.c3},
+                                                        {"c4", &p.c4}};
+      for (const auto& [key, dst] : fields) {
+        if (!opw[key]) rd.fail(opw, w + ".opw: missing '" + key + "'");
+        *dst = rd.number(opw[key], w + ".opw." + key);
+      }
+      if (opw["offsets_deg"]) {
+        const auto v = rd.numbers(opw["offsets_deg"], 6, w + ".opw.offsets_deg");
+        for (int k = 0; k < 6; ++k) p.offsets[k] = deg2rad(v[k]);
+      }
+      if (opw["signs"]) {
+        const auto v = rd.numbers(opw["signs"], 6, w + ".opw.signs");
+        for (int k = 0; k < 6; ++k) p.signs[k] = v[k] < 0 ? -1 : 1;
+      }
+    } else {
+      rd.fail(opw, w + ".opw: expected a preset name or a map");
+    }
+    if (auto e = cr.opw.validate(); !e.empty()) rd.fail(opw, w + ".opw: " + e);
+    if (const double d = opw_chain_mismatch(cr.opw, *cr.model); d > 1e-6) {
+      rd.fail(opw, w + ".opw: the OPW model disagrees with the URDF chain by " + std::to_string(d) +
+                       " m at tool0");
+    }
+    cr.world_T_base = rd.pose(r["base"], w + ".base");
+    index[cr.name] = static_cast<int>(i);
+    cell.robots.push_back(std::move(cr));
+  }
+  auto robot_ref = [&](const YAML::Node& n, const std::string& w) {
+    const std::string name = rd.text(n, w);
+    const auto it = index.find(name);
+    if (it == index.end()) rd.fail(n, w + ": no robot named '" + name + "'");
+    return it->second;
+  };
+
+  // Scanner.
+  const YAML::Node sc = root["scanner"];
+  if (!sc || !sc.IsMap()) rd.fail(root, "missing 'scanner' (robot, T_tool0_scanner, box)");
+  if (!sc["robot"]) rd.fail(sc, "scanner: missing 'robot'");
+  cell.scanner.robot = robot_ref(sc["robot"], "scanner.robot");
+  cell.scanner.tool0_T_scanner = rd.pose(sc["T_tool0_scanner"], "scanner.T_tool0_scanner");
+  if (const YAML::Node box = sc["box"]) {
+    if (box["size"]) cell.scanner.box_size = rd.vec3(box["size"], "scanner.box.size");
+    cell.scanner.tool0_T_box = box["pose"] ? rd.pose(box["pose"], "scanner.box.pose")
+                                           : pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
+  } else {
+    cell.scanner.tool0_T_box = pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
+  }
+
+  // Part.
+  const YAML::Node pt = root["part"];
+  if (!pt || !pt.IsMap()) rd.fail(root, "missing 'part' (robot, table or turntable)");
+  const int kinds = (pt["robot"] ? 1 : 0) + (pt["table"] ? 1 : 0) + (pt["turntable"] ? 1 : 0);
+  if (kinds != 1) rd.fail(pt, "part: give exactly one of 'robot', 'table', 'turntable'");
+  if (pt["robot"]) {
+    cell.part.mount = PartMount::kRobot;
+    cell.part.robot = robot_ref(pt["robot"], "part.robot");
+    cell.part.tool0_T_part = rd.pose(pt["T_tool0_part"], "part.T_tool0_part");
+  } else if (pt["table"]) {
+    cell.part.mount = PartMount::kTable;
+    cell.part.world_T_part = rd.pose(pt["table"], "part.table");
+  } else {
+    cell.part.mount = PartMount::kTurntable;
+    const YAML::Node t = pt["turntable"];
+    Turntable& tt = cell.part.turntable;
+    tt.world_T_axis = rd.pose(t["pose"], "part.turntable.pose");
+    if (t["limits_deg"]) {
+      const auto v = rd.numbers(t["limits_deg"], 2, "part.turntable.limits_deg");
+      tt.lower = deg2rad(v[0]);
+      tt.upper = deg2rad(v[1]);
+    }
+    if (t["speed_deg"]) tt.max_speed = deg2rad(rd.number(t["speed_deg"], "part.turntable.speed_deg"));
+    tt.table_T_part = rd.pose(t["T_table_part"], "part.turntable.T_table_part");
+    if (t["radius"]) tt.radius = rd.number(t["radius"], "part.turntable.radius");
+    if (t["thickness"]) tt.thickness = rd.number(t["thickness"], "part.turntable.thickness");
+  }
+
+  // Home (degrees), default all zero.
+  cell.home.assign(static_cast<std::size_t>(cell.num_axes()), 0.0);
+  if (root["home"]) {
+    const auto v = rd.numbers(root["home"], cell.home.size(), "home (degrees, all axes)");
+    for (std::size_t k = 0; k < v.size(); ++k) cell.home[k] = deg2rad(v[k]);
+  }
+
+  // Obstacles.
+  if (const YAML::Node ob = root["obstacles"]) {
+    if (!ob.IsMap()) rd.fail(ob, "obstacles: expected a map (floor, boxes, meshes)");
+    if (const YAML::Node f = ob["floor"]; f && !(f.IsScalar() && !f.as<bool>(true))) {
+      const double z = f["z"] ? rd.number(f["z"], "obstacles.floor.z") : 0.0;
+      const double side = f["size"] ? rd.number(f["size"], "obstacles.floor.size") : 20.0;
+      const double th = f["thickness"] ? rd.number(f["thickness"], "obstacles.floor.thickness") : 0.05;
+      if (!(side > 0 && th > 0)) rd.fail(f, "obstacles.floor: size and thickness must be > 0");
+      Obstacle o;
+      o.name = "floor";
+      o.floor = true;
+      o.box = true;
+      o.box_size = Vec3(side, side, th);
+      o.world_T_box = pose_from_xyz_rpy(Vec3(0, 0, z - 0.5 * th), Vec3::Zero());
+      o.mesh = transformed(shapes::box(o.box_size), o.world_T_box);
+      cell.obstacles.push_back(std::move(o));
+    }
+    if (const YAML::Node boxes = ob["boxes"]) {
+      for (std::size_t i = 0; i < boxes.size(); ++i) {
+        const std::string w = "obstacles.boxes[" + std::to_string(i) + "]";
+        Obstacle o;
+        o.name = boxes[i]["name"] ? rd.text(boxes[i]["name"], w + ".name") : "box" + std::to_string(i + 1);
+        if (!boxes[i]["size"]) rd.fail(boxes[i], w + ": missing 'size'");
+        const Vec3 size = rd.vec3(boxes[i]["size"], w + ".size");
+        if (!(size.array() > 0).all()) rd.fail(boxes[i], w + ".size: sides must be > 0");
+        o.box = true;
+        o.box_size = size;
+        o.world_T_box = rd.pose(boxes[i]["pose"], w + ".pose");
+        o.mesh = transformed(shapes::box(size), o.world_T_box);
+        cell.obstacles.push_back(std::move(o));
+      }
+    }
+    if (const YAML::Node meshes = ob["meshes"]) {
+      for (std::size_t i = 0; i < meshes.size(); ++i) {
+        const std::string w = "obstacles.meshes[" + std::to_string(i) + "]";
+        Obstacle o;
+        o.name = meshes[i]["name"] ? rd.text(meshes[i]["name"], w + ".name") : "mesh" + std::to_string(i + 1);
+        if (!meshes[i]["file"]) rd.fail(meshes[i], w + ": missing 'file'");
+        MeshLoadOptions lo;
+        lo.units = InputUnits::kMetre;
+        if (meshes[i]["units"]) {
+          const std::string u = rd.text(meshes[i]["units"], w + ".units");
+          if (u == "mm") {
+            lo.units = InputUnits::kMillimetre;
+          } else if (u != "m") {
+            rd.fail(meshes[i]["units"], w + ".units: 'm' or 'mm'");
+          }
+        }
+        o.mesh = transformed(load_mesh(rd.path(meshes[i]["file"], w + ".file"), lo).mesh,
+                             rd.pose(meshes[i]["pose"], w + ".pose"));
+        cell.obstacles.push_back(std::move(o));
+      }
+    }
+  }
+
+  // Sampling of the part arm's flange.
+  if (const YAML::Node s = root["sampling"]) {
+    if (s["center"]) cell.sampling.center = rd.vec3(s["center"], "sampling.center");
+    if (s["size"]) cell.sampling.size = rd.vec3(s["size"], "sampling.size");
+    if (s["rpy_deg"]) cell.sampling.rpy = rd.vec3(s["rpy_deg"], "sampling.rpy_deg") * deg2rad(1.0);
+    if (s["range_deg"]) cell.sampling.range = rd.vec3(s["range_deg"], "sampling.range_deg") * deg2rad(1.0);
+  } else if (cell.part.mount == PartMount::kRobot) {
+    rd.fail(root, "missing 'sampling' (the part arm's flange box)");
+  }
+
+  if (auto e = cell.validate(); !e.empty()) throw Error(with_file(path.string(), e));
+  return cell;
+}
+
+std::vector<std::string> bundled_cells(const std::filesystem::path& data_dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(data_dir / "cells", ec)) {
+    if (e.path().extension() == ".yaml") out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Cell cell_by_name_or_file(const std::string& name_or_path, const std::filesystem::path& data_dir,
+                          const TriangleMesh& part_mesh) {
+  const std::filesystem::path bundled = data_dir / "cells" / (name_or_path + ".yaml");
+  const bool looks_like_name = name_or_path.find('/') == std::string::npos &&
+                               std::filesystem::path(name_or_path).extension() != ".yaml";
+  if (looks_like_name) {
+    if (std::filesystem::is_regular_file(bundled)) return load_cell(bundled, part_mesh);
+    std::string names;
+    for (const auto& n : bundled_cells(data_dir)) names += (names.empty() ? "" : ", ") + n;
+    throw Error(with_file(name_or_path, "no such cell (bundled in " + (data_dir / "cells").string() +
+                                            ": " + (names.empty() ? "none" : names) + ")"));
+  }
+  return load_cell(name_or_path, part_mesh);
+}
+
+}  // namespace sightline
