@@ -3,12 +3,12 @@
 # summary. Outputs go to out/demo/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$root/scripts/setup.sh"
+"$root/scripts/setup.sh" --target sightline
 bin="$root/build/release/apps/sightline/sightline"
 out="$root/out/demo"
 mkdir -p "$out"
 "$bin" example --shape cup -o "$out/cup.ply"
-"$bin" inspect "$out/cup.ply" --units m
-"$bin" sample "$out/cup.ply" --units m --delta 1mm -o "$out/points.ply"
-"$bin" simulate "$out/cup.ply" --units m --views "$root/data/examples/cup_views.json" --delta 1mm
+"$bin" inspect "$out/cup.ply"
+"$bin" sample "$out/cup.ply" --delta 1mm -o "$out/points.ply"
+"$bin" simulate "$out/cup.ply" --views "$root/data/examples/cup_views.json" --delta 1mm
 echo "demo: outputs in $out" >&2

@@ -185,6 +185,8 @@ bool CollisionChecker::robot_in_collision(int robot, const Joints& q, CollisionP
   return check_groups(*world_, *state_, g, g, hit) || check_groups(*world_, *state_, g, 0, hit);
 }
 
+void CollisionChecker::set_robot(int robot, const Joints& q) { pose_robot(*world_, *state_, robot, q); }
+
 bool CollisionChecker::turntable_in_collision(double angle, CollisionPair* hit) {
   const int g = world_->impl().groups - 1;
   if (world_->cell().part.mount != PartMount::kTurntable) return false;
@@ -353,23 +355,38 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
         if (lb[i] >= 0 && lb[j] >= 0 && !allowed(lb[i], lb[j])) candidates.emplace_back(lb[i], lb[j]);
       }
     }
-    Rng rng(derive_seed(options.seed, static_cast<std::uint64_t>(r)));
-    for (int k = 0; k <= options.acm_random_configurations && !candidates.empty(); ++k) {
-      Joints q{};
-      if (k > 0) {
-        for (int a = 0; a < 6; ++a) q[a] = lim.lower[a] + uniform01(rng) * (lim.upper[a] - lim.lower[a]);
+    auto touching = [&](int a, int b) {
+      fcl::CollisionResultd result;
+      fcl::collide(s.objects[static_cast<std::size_t>(a)].get(), s.objects[static_cast<std::size_t>(b)].get(),
+                   d.request, result);
+      return result.isCollision();
+    };
+    // (1) In contact at the zero pose (the robot's calibration pose, collision-free by
+    // construction): the meshes of the two links overlap where they are built together.
+    pose_robot(*this, s, r, Joints{});
+    std::vector<std::pair<int, int>> always;
+    for (const auto& [a, b] : candidates) {
+      if (touching(a, b)) {
+        stats_.allowed_contact += allow(a, b);
+      } else {
+        always.emplace_back(a, b);
       }
+    }
+    // (2) In contact in every one of a few random within-limits configurations.
+    Rng rng(derive_seed(options.seed, static_cast<std::uint64_t>(r)));
+    for (int k = 0; k < options.acm_random_configurations && !always.empty(); ++k) {
+      Joints q{};
+      for (int a = 0; a < 6; ++a) q[a] = lim.lower[a] + uniform01(rng) * (lim.upper[a] - lim.lower[a]);
       pose_robot(*this, s, r, q);
       std::vector<std::pair<int, int>> still;
-      for (const auto& [a, b] : candidates) {
-        fcl::CollisionResultd result;
-        fcl::collide(s.objects[static_cast<std::size_t>(a)].get(), s.objects[static_cast<std::size_t>(b)].get(),
-                     d.request, result);
-        if (result.isCollision()) still.emplace_back(a, b);
+      for (const auto& [a, b] : always) {
+        if (touching(a, b)) still.emplace_back(a, b);
       }
-      candidates.swap(still);
+      always.swap(still);
     }
-    for (const auto& [a, b] : candidates) stats_.allowed_contact += allow(a, b);
+    if (options.acm_random_configurations > 0) {
+      for (const auto& [a, b] : always) stats_.allowed_contact += allow(a, b);
+    }
   }
 }
 

@@ -115,10 +115,26 @@ struct Solver {
     }
 
     // Tries the scanner-arm solutions with everything else already posed in `checker`.
+    // static_hit[k]: 0 unknown, 1 free, 2 colliding with itself or the static world (that does
+    // not depend on the other robots, so it is tested once per sample).
+    std::vector<char> static_hit;
     auto try_scanner = [&](const std::vector<Joints>& sols, int& kept_here) {
-      for (const Joints& sq : sols) {
+      static_hit.resize(sols.size(), 0);
+      for (std::size_t k = 0; k < sols.size(); ++k) {
+        const Joints& sq = sols[k];
         if (full() || kept_here >= opt.max_per_sample) return;
-        if (checker.robot_in_collision(sr, sq) || checker.robot_vs_others(sr)) {
+        if (static_hit[k] == 2) continue;
+        if (static_hit[k] == 0) {
+          const bool self = checker.robot_in_collision(sr, sq);
+          static_hit[k] = self ? 2 : 1;
+          if (self) {
+            ++st.rejected_collision;
+            continue;
+          }
+        } else {
+          checker.set_robot(sr, sq);
+        }
+        if (checker.robot_vs_others(sr)) {
           ++st.rejected_collision;
           continue;
         }
@@ -158,6 +174,7 @@ struct Solver {
             continue;
           }
           q[ta] = a;
+          static_hit.assign(sols.size(), 0);
           int kept = 0;
           try_scanner(sols, kept);
         }
@@ -179,6 +196,7 @@ struct Solver {
           const Iso3 world_T_part = world_T_flange * cell.part.tool0_T_part;
           const auto sols = scanner_solutions(world_T_part * part_T_scanner, st);
           if (sols.empty()) continue;
+          static_hit.assign(sols.size(), 0);
           int kept = 0;
           for (const Joints& pq : part_sols) {
             if (full() || kept >= opt.max_per_sample) break;

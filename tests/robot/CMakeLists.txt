@@ -1,1 +1,5 @@
 sightline_add_test(test_kinematics SOURCES test_kinematics.cpp DEPS sightline_robot)
+if(SIGHTLINE_DEV_CELL)
+  add_executable(explore_cell explore_cell.cpp)
+  target_link_libraries(explore_cell PRIVATE sightline_robot sightline_mesh sightline_testing)
+endif()

@@ -42,7 +42,7 @@ struct CollisionWorldStats {
   int bodies = 0;
   int triangles = 0;
   int allowed_adjacent = 0;   // parent-child link pairs
-  int allowed_contact = 0;    // same-robot link pairs in contact at the zero pose and in every
+  int allowed_contact = 0;    // same-robot link pairs in contact at the zero pose, or in every
                               // random configuration (touching by construction)
   int allowed_mounting = 0;   // part-flange, scanner-link_6, base-floor, part-turntable ...
 };
@@ -97,7 +97,9 @@ class CollisionChecker {
   /// joints q against themselves and the static world (obstacles, floor, fixed part/table), other
   /// robots ignored. A configuration is free iff every robot passes this and robots_free().
   [[nodiscard]] bool robot_in_collision(int robot, const Joints& q, CollisionPair* hit = nullptr);
-  /// After robot_in_collision() (or in_collision()) has posed every robot (and set_turntable),
+  /// Only poses robot r's bodies (for robot_vs_others()).
+  void set_robot(int robot, const Joints& q);
+  /// After set_robot() / robot_in_collision() (or in_collision()) has posed every robot (and set_turntable),
   /// whether the bodies of robot r hit those of any other robot or the turntable's moving bodies.
   [[nodiscard]] bool robot_vs_others(int robot, CollisionPair* hit = nullptr);
   /// Poses the turntable (and the part on it) at angle a (rad) and checks its moving bodies

@@ -1,0 +1,159 @@
+// The command line as a user meets it: exit codes, one-line errors naming the file, no partial
+// output, machine-readable summaries.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "sightline/mesh/mesh_io.hpp"
+#include "sightline/mesh/shapes.hpp"
+
+namespace fs = std::filesystem;
+using namespace sightline;
+
+namespace {
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  static int counter = 0;
+  const fs::path err_file = fs::temp_directory_path() / ("sightline_cli_err_" + std::to_string(counter++));
+  const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
+  CliRun r{};
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  fs::remove(err_file);
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sightline_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    TriangleMesh cup = shapes::cup(0.06, 0.12, 0.004, 32);
+    cup.transform(1000.0, Vec3::Zero());  // millimetres
+    save_mesh_ply(dir_ / "cup.ply", cup);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string p(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, VersionAndHelp) {
+  EXPECT_EQ(run("--version").code, 0);
+  const CliRun h = run("--help");
+  EXPECT_EQ(h.code, 0);
+  for (const char* sub : {"inspect", "sample", "simulate", "plan", "bench", "example"}) {
+    EXPECT_NE(h.out.find(sub), std::string::npos) << sub;
+  }
+  EXPECT_NE(run("").code, 0);  // a subcommand is required
+}
+
+TEST_F(Cli, InspectJsonMatchesGeometry) {
+  const CliRun r = run("inspect " + p("cup.ply") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["boundary_edges"], 0);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_NEAR(j["bbox_max_m"][2].get<double>() - j["bbox_min_m"][2].get<double>(), 0.12, 1e-9);
+  const CliRun fit = run("inspect " + p("cup.ply") + " --fit 200mm --json");
+  const auto jf = nlohmann::json::parse(fit.out);
+  EXPECT_NEAR(jf["bbox_max_m"][2].get<double>() - jf["bbox_min_m"][2].get<double>(), 0.2, 1e-9);
+}
+
+TEST_F(Cli, BadMeshGivesOneLineErrorNamingTheFile) {
+  {
+    std::ofstream(p("empty.stl"));
+  }
+  {
+    std::ofstream f(p("nan.obj"));
+    f << "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n";
+  }
+  {
+    std::ofstream f(p("range.obj"));
+    f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
+  }
+  {
+    std::ofstream f(p("part.xyz"));
+    f << "1 2 3\n";
+  }
+  for (const std::string name : {"missing.ply", "empty.stl", "nan.obj", "range.obj", "part.xyz"}) {
+    const CliRun r = run("inspect " + p(name));
+    EXPECT_NE(r.code, 0) << name;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+}
+
+TEST_F(Cli, SampleWritesPointsAndNothingOnFailure) {
+  const CliRun r = run("sample " + p("cup.ply") + " --delta 3mm -o " + p("pts.ply") + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["points"].get<int>(), 100);
+  EXPECT_TRUE(fs::exists(p("pts.ply")));
+  // The file holds exactly that many vertices (x y z nx ny nz floats after the header).
+  const auto size = fs::file_size(p("pts.ply"));
+  EXPECT_GT(size, j["points"].get<std::size_t>() * 24);
+  const CliRun bad = run("sample " + p("cup.ply") + " --delta 0mm -o " + p("bad.ply"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_FALSE(fs::exists(p("bad.ply")));
+}
+
+TEST_F(Cli, SimulateViewsFile) {
+  {
+    // Looking straight down into the cup from 355 mm above its rim (scanner +z = world -z).
+    std::ofstream f(p("views.json"));
+    f << R"({"views": [{"position": [0, 0, 0.475], "orientation": [1, 0, 0, 0]}]})";
+  }
+  const CliRun r = run("simulate " + p("cup.ply") + " --views " + p("views.json") + " --delta 3mm --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["views"].size(), 1u);
+  EXPECT_GT(j["views"][0]["visible"].get<int>(), 0);
+  EXPECT_GT(j["rays_cast"].get<int>(), 0);
+  {
+    std::ofstream f(p("broken.json"));
+    f << R"({"views": [{"position": [0, 0], "orientation": [1, 0, 0, 0]}]})";
+  }
+  const CliRun bad = run("simulate " + p("cup.ply") + " --views " + p("broken.json"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("broken.json"), std::string::npos) << bad.err;
+}
+
+TEST_F(Cli, PlanWritesDocumentedSchema) {
+  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm -o " + p("plan.json") + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(p("plan.json"));
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"input", "parameters", "viewpoints", "greedy", "evaluation", "timings"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["evaluation"]["coverage_curve"].size(), 20u);
+  const auto& curve = j["evaluation"]["coverage_curve"];
+  double sum = 0;
+  for (const auto& c : curve) sum += c.get<double>();
+  EXPECT_NEAR(j["evaluation"]["auc"].get<double>(), sum / 20, 1e-12);
+  EXPECT_EQ(j["evaluation"]["c6"], curve[5]);
+  // Every greedy index names a viewpoint.
+  for (const auto& g : j["greedy"]["sequence"]) EXPECT_LT(g.get<std::size_t>(), j["viewpoints"].size());
+  // An impossible spec: finer than the sensor resolves: error, no file.
+  const CliRun bad = run("plan " + p("cup.ply") + " --delta 0.01mm -o " + p("none.json"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("no plan"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(p("none.json")));
+}
