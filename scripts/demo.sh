@@ -11,4 +11,5 @@ mkdir -p "$out"
 "$bin" inspect "$out/cup.ply"
 "$bin" sample "$out/cup.ply" --delta 1mm -o "$out/points.ply"
 "$bin" simulate "$out/cup.ply" --views "$root/data/examples/cup_views.json" --delta 1mm
-echo "demo: outputs in $out" >&2
+"$bin" plan "$out/cup.ply" --delta 1mm -o "$out/plan.json"
+echo "demo: outputs in $out (plan: $out/plan.json)" >&2

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <thread>
 #include <vector>
 
 #include "raycast/embree_baseline.hpp"
@@ -404,6 +405,28 @@ TEST(RayCaster, TargetOrderDoesNotMatter) {
   }
 }
 
+TEST(RayCaster, ConcurrentCallsGiveTheSerialAnswers) {
+  Rng rng(16);
+  const TriangleMesh mesh = grid_box(Vec3(0.2, 0.1, 0.15), 4, random_pose(rng, 0.02));
+  const auto caster = make_embree_caster(mesh);
+  std::vector<Vec3> targets;
+  for (int k = 0; k < 2000; ++k) targets.push_back(0.14 * random_unit(rng));
+  std::vector<Vec3> origins;
+  for (int v = 0; v < 8; ++v) origins.push_back(0.361 * random_unit(rng));
+  std::vector<std::vector<std::uint8_t>> serial, parallel(origins.size());
+  for (const Vec3& o : origins) serial.push_back(run(*caster, o, targets));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (std::size_t v = static_cast<std::size_t>(t); v < origins.size(); v += 4) {
+        parallel[v] = run(*caster, origins[v], targets);
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(parallel, serial);
+}
+
 // --- random scenes -------------------------------------------------------------------------
 
 struct Soup {
@@ -509,6 +532,9 @@ TEST(RayCaster, EmbreeAgreesWithBruteForceOnRandomSoups) {
       }
     }
   }
+  RecordProperty("segments", static_cast<int>(total));
+  RecordProperty("agreeing", static_cast<int>(agree));
+  RecordProperty("clean", static_cast<int>(clean_total));
   EXPECT_GT(static_cast<double>(agree), 0.999 * static_cast<double>(total));
   EXPECT_GT(static_cast<double>(clean_total), 0.99 * static_cast<double>(total));
 }
