@@ -71,6 +71,7 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
         o.sparse.sparse.kappa = bench.plan.kappa;
         o.sparse.min_cov = bench.plan.min_cov;
         o.refinement.steps = bench.plan.refine_steps;
+        o.refinement.climb_rounds = bench.plan.climb_rounds;
         o.seed = std::uint64_t(run);
         o.threads = common.threads;
         const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, o);

@@ -205,6 +205,8 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   if (!p.delta_d.empty()) o.sparse.sparse.delta_d = parse_length(p.delta_d);
   if (!p.delta_beta.empty()) o.sparse.sparse.delta_beta = parse_angle(p.delta_beta);
   o.refinement.steps = p.refine_steps;
+  o.refinement.climb_rounds = p.climb_rounds;
+  o.refinement.depth_shift = parse_length(p.depth_shift);
   o.evaluation_views = p.evaluation_views;
   o.seed = common.seed;
   o.threads = common.threads;

@@ -33,6 +33,8 @@ struct PlanCommandOptions {
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
+  int climb_rounds = 0;    ///< hill-climbing rounds per refined view
+  std::string depth_shift = "0mm";  ///< refinement shifts along the optical axis
   int evaluation_views = 20;
   std::string output;      ///< plan.json path ("" = none)
 };

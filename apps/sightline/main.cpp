@@ -71,6 +71,11 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--refine", plan.refine_steps,
                        "Greedy views refined by pose perturbation (0 = off, the paper's method)")
       ->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--climb", plan.climb_rounds,
+                       "Hill-climbing rounds per refined view (perturbations halve each round)")
+      ->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--depth-shift", plan.depth_shift,
+                       "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(CLI::PositiveNumber);
   add_common(plan_cmd, common, true, true);
@@ -85,6 +90,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")->check(CLI::PositiveNumber);
   bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
+  bench_cmd->add_option("--climb", bench.plan.climb_rounds, "Hill-climbing rounds per refined view");
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");

@@ -47,6 +47,7 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
                        {"delta_d_m", plan.sparse_stats.delta_d},
                        {"delta_beta_deg", rad2deg(plan.sparse_stats.delta_beta)},
                        {"refine_steps", o.method == ViewMethod::kSparse ? o.refinement.steps : 0},
+                       {"climb_rounds", o.refinement.climb_rounds},
                        {"evaluation_views", o.evaluation_views}};
   json vps = json::array();
   const VisibilityMatrix& a = plan.candidates.visibility;

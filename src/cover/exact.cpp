@@ -157,6 +157,7 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   if (options.time_limit > 0.0) {
     Cbc_setMaximumSeconds(model.get(), options.time_limit);
     Cbc_setParameter(model.get(), "sec", std::to_string(options.time_limit).c_str());
+    Cbc_setParameter(model.get(), "timeMode", "elapsed");  // wall clock, not CPU time
   }
 
   // Start from the plain greedy solution (x of its views, y of the rows they cover).

@@ -1,5 +1,2 @@
-sightline_add_stage(robot SOURCES kinematics.cpp PUBLIC_DEPS sightline_core)
-if(SIGHTLINE_DEV_CELL)
-  target_sources(sightline_robot PRIVATE robot_model.cpp cell.cpp collision_fcl.cpp reachability.cpp)
-  target_link_libraries(sightline_robot PUBLIC sightline_mesh PRIVATE urdfdom::urdfdom_model yaml-cpp fcl)
-endif()
+sightline_add_stage(robot SOURCES kinematics.cpp robot_model.cpp cell.cpp collision_fcl.cpp reachability.cpp
+  PUBLIC_DEPS sightline_core sightline_mesh PRIVATE_DEPS urdfdom::urdfdom_model yaml-cpp fcl)

@@ -16,9 +16,10 @@ namespace sightline {
 
 Iso3 pose_from_xyz_rpy(const Vec3& xyz, const Vec3& rpy) {
   Iso3 t = Iso3::Identity();
-  t.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-                   .toRotationMatrix();
+  t.linear() =
+      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+          .toRotationMatrix();
   t.translation() = xyz;
   return t;
 }
@@ -38,7 +39,8 @@ std::vector<std::string> Cell::axis_names() const {
   std::vector<std::string> out;
   for (const CellRobot& r : robots) {
     for (int j = 0; j < 6; ++j) {
-      out.push_back(r.name + "/" + (r.model ? r.model->joint_names()[j] : "joint_" + std::to_string(j + 1)));
+      out.push_back(r.name + "/" +
+                    (r.model ? r.model->joint_names()[j] : "joint_" + std::to_string(j + 1)));
     }
   }
   if (turntable_axis() >= 0) out.emplace_back("turntable");
@@ -47,14 +49,16 @@ std::vector<std::string> Cell::axis_names() const {
 
 std::vector<double> Cell::axis_lower() const {
   std::vector<double> out;
-  for (const CellRobot& r : robots) out.insert(out.end(), r.limits.lower.begin(), r.limits.lower.end());
+  for (const CellRobot& r : robots)
+    out.insert(out.end(), r.limits.lower.begin(), r.limits.lower.end());
   if (turntable_axis() >= 0) out.push_back(part.turntable.lower);
   return out;
 }
 
 std::vector<double> Cell::axis_upper() const {
   std::vector<double> out;
-  for (const CellRobot& r : robots) out.insert(out.end(), r.limits.upper.begin(), r.limits.upper.end());
+  for (const CellRobot& r : robots)
+    out.insert(out.end(), r.limits.upper.begin(), r.limits.upper.end());
   if (turntable_axis() >= 0) out.push_back(part.turntable.upper);
   return out;
 }
@@ -157,7 +161,8 @@ struct Reader {
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& what) const {
     std::string where;
-    if (n.IsDefined() && n.Mark().line >= 0) where = " (line " + std::to_string(n.Mark().line + 1) + ")";
+    if (n.IsDefined() && n.Mark().line >= 0)
+      where = " (line " + std::to_string(n.Mark().line + 1) + ")";
     throw Error(with_file(file, what + where));
   }
   double number(const YAML::Node& n, const std::string& what) const {
@@ -173,9 +178,11 @@ struct Reader {
     if (!n.IsScalar()) fail(n, what + ": expected a string");
     return n.as<std::string>();
   }
-  std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& what) const {
+  std::vector<double> numbers(const YAML::Node& n, std::size_t count,
+                              const std::string& what) const {
     if (!n.IsSequence() || (count > 0 && n.size() != count)) {
-      fail(n, what + ": expected a list of " + (count ? std::to_string(count) + " " : "") + "numbers");
+      fail(n,
+           what + ": expected a list of " + (count ? std::to_string(count) + " " : "") + "numbers");
     }
     std::vector<double> v;
     for (std::size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], what));
@@ -241,15 +248,17 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
   const Reader rd{path.string(), path.parent_path()};
   YAML::Node root;
   try {
-    if (!std::filesystem::is_regular_file(path)) throw Error(with_file(path.string(), "no such cell file"));
+    if (!std::filesystem::is_regular_file(path))
+      throw Error(with_file(path.string(), "no such cell file"));
     root = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
-    throw Error(with_file(path.string(), "YAML error at line " + std::to_string(e.mark.line + 1) +
-                                             ": " + e.msg));
+    throw Error(with_file(path.string(),
+                          "YAML error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg));
   }
   if (!root.IsMap()) throw Error(with_file(path.string(), "expected a map at the top level"));
   for (const auto& kv : root) {
-    static const char* kKeys[] = {"name", "robots", "scanner", "part", "home", "obstacles", "sampling"};
+    static const char* kKeys[] = {"name", "robots",    "scanner", "part",
+                                  "home", "obstacles", "sampling"};
     const std::string k = kv.first.as<std::string>();
     if (std::find(std::begin(kKeys), std::end(kKeys), k) == std::end(kKeys)) {
       rd.fail(kv.first, "unknown key '" + k + "'");
@@ -263,7 +272,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
 
   // Robots.
   const YAML::Node robots = root["robots"];
-  if (!robots || !robots.IsSequence() || robots.size() == 0) rd.fail(root, "'robots' must be a non-empty list");
+  if (!robots || !robots.IsSequence() || robots.size() == 0)
+    rd.fail(root, "'robots' must be a non-empty list");
   std::map<std::string, int> index;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const YAML::Node r = robots[i];
@@ -275,7 +285,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
     if (!r["urdf"]) rd.fail(r, w + ": missing 'urdf'");
     cr.urdf = rd.path(r["urdf"], w + ".urdf");
     cr.model = std::make_shared<RobotModel>(RobotModel::load(cr.urdf));
-    if (cr.model->dof() != 6) rd.fail(r, w + ": the URDF chain has " + std::to_string(cr.model->dof()) + " axes, not 6");
+    if (cr.model->dof() != 6)
+      rd.fail(r, w + ": the URDF chain has " + std::to_string(cr.model->dof()) + " axes, not 6");
     cr.limits = cr.model->limits();
     const YAML::Node opw = r["opw"];
     if (!opw) rd.fail(r, w + ": missing 'opw' (a preset name or the parameters)");
@@ -331,10 +342,12 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
   cell.scanner.tool0_T_scanner = rd.pose(sc["T_tool0_scanner"], "scanner.T_tool0_scanner");
   if (const YAML::Node box = sc["box"]) {
     if (box["size"]) cell.scanner.box_size = rd.vec3(box["size"], "scanner.box.size");
-    cell.scanner.tool0_T_box = box["pose"] ? rd.pose(box["pose"], "scanner.box.pose")
-                                           : pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
+    cell.scanner.tool0_T_box =
+        box["pose"] ? rd.pose(box["pose"], "scanner.box.pose")
+                    : pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
   } else {
-    cell.scanner.tool0_T_box = pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
+    cell.scanner.tool0_T_box =
+        pose_from_xyz_rpy(Vec3(0, 0, 0.5 * cell.scanner.box_size.z()), Vec3::Zero());
   }
 
   // Part.
@@ -359,7 +372,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
       tt.lower = deg2rad(v[0]);
       tt.upper = deg2rad(v[1]);
     }
-    if (t["speed_deg"]) tt.max_speed = deg2rad(rd.number(t["speed_deg"], "part.turntable.speed_deg"));
+    if (t["speed_deg"])
+      tt.max_speed = deg2rad(rd.number(t["speed_deg"], "part.turntable.speed_deg"));
     tt.table_T_part = rd.pose(t["T_table_part"], "part.turntable.T_table_part");
     if (t["radius"]) tt.radius = rd.number(t["radius"], "part.turntable.radius");
     if (t["thickness"]) tt.thickness = rd.number(t["thickness"], "part.turntable.thickness");
@@ -378,7 +392,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
     if (const YAML::Node f = ob["floor"]; f && !(f.IsScalar() && !f.as<bool>(true))) {
       const double z = f["z"] ? rd.number(f["z"], "obstacles.floor.z") : 0.0;
       const double side = f["size"] ? rd.number(f["size"], "obstacles.floor.size") : 20.0;
-      const double th = f["thickness"] ? rd.number(f["thickness"], "obstacles.floor.thickness") : 0.05;
+      const double th =
+          f["thickness"] ? rd.number(f["thickness"], "obstacles.floor.thickness") : 0.05;
       if (!(side > 0 && th > 0)) rd.fail(f, "obstacles.floor: size and thickness must be > 0");
       Obstacle o;
       o.name = "floor";
@@ -393,7 +408,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
       for (std::size_t i = 0; i < boxes.size(); ++i) {
         const std::string w = "obstacles.boxes[" + std::to_string(i) + "]";
         Obstacle o;
-        o.name = boxes[i]["name"] ? rd.text(boxes[i]["name"], w + ".name") : "box" + std::to_string(i + 1);
+        o.name = boxes[i]["name"] ? rd.text(boxes[i]["name"], w + ".name")
+                                  : "box" + std::to_string(i + 1);
         if (!boxes[i]["size"]) rd.fail(boxes[i], w + ": missing 'size'");
         const Vec3 size = rd.vec3(boxes[i]["size"], w + ".size");
         if (!(size.array() > 0).all()) rd.fail(boxes[i], w + ".size: sides must be > 0");
@@ -408,7 +424,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
       for (std::size_t i = 0; i < meshes.size(); ++i) {
         const std::string w = "obstacles.meshes[" + std::to_string(i) + "]";
         Obstacle o;
-        o.name = meshes[i]["name"] ? rd.text(meshes[i]["name"], w + ".name") : "mesh" + std::to_string(i + 1);
+        o.name = meshes[i]["name"] ? rd.text(meshes[i]["name"], w + ".name")
+                                   : "mesh" + std::to_string(i + 1);
         if (!meshes[i]["file"]) rd.fail(meshes[i], w + ": missing 'file'");
         MeshLoadOptions lo;
         lo.units = InputUnits::kMetre;
@@ -432,7 +449,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
     if (s["center"]) cell.sampling.center = rd.vec3(s["center"], "sampling.center");
     if (s["size"]) cell.sampling.size = rd.vec3(s["size"], "sampling.size");
     if (s["rpy_deg"]) cell.sampling.rpy = rd.vec3(s["rpy_deg"], "sampling.rpy_deg") * deg2rad(1.0);
-    if (s["range_deg"]) cell.sampling.range = rd.vec3(s["range_deg"], "sampling.range_deg") * deg2rad(1.0);
+    if (s["range_deg"])
+      cell.sampling.range = rd.vec3(s["range_deg"], "sampling.range_deg") * deg2rad(1.0);
   } else if (cell.part.mount == PartMount::kRobot) {
     rd.fail(root, "missing 'sampling' (the part arm's flange box)");
   }
@@ -460,8 +478,9 @@ Cell cell_by_name_or_file(const std::string& name_or_path, const std::filesystem
     if (std::filesystem::is_regular_file(bundled)) return load_cell(bundled, part_mesh);
     std::string names;
     for (const auto& n : bundled_cells(data_dir)) names += (names.empty() ? "" : ", ") + n;
-    throw Error(with_file(name_or_path, "no such cell (bundled in " + (data_dir / "cells").string() +
-                                            ": " + (names.empty() ? "none" : names) + ")"));
+    throw Error(with_file(name_or_path, "no such cell (bundled in " +
+                                            (data_dir / "cells").string() + ": " +
+                                            (names.empty() ? "none" : names) + ")"));
   }
   return load_cell(name_or_path, part_mesh);
 }

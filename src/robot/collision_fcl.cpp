@@ -56,9 +56,9 @@ std::string CollisionWorldOptions::validate() const {
 }
 
 struct CollisionChecker::State {
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // per body
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;                   // per body
   std::vector<std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd>> managers;  // per group
-  std::vector<std::vector<int>> members;  // per group
+  std::vector<std::vector<int>> members;                                         // per group
   std::vector<Iso3> link_poses;
 };
 
@@ -113,7 +113,8 @@ CollisionChecker::CollisionChecker(const CollisionWorld& world)
   }
   for (int g = 0; g < impl.groups; ++g) {
     auto m = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-    for (int b : s.members[static_cast<std::size_t>(g)]) m->registerObject(s.objects[static_cast<std::size_t>(b)].get());
+    for (int b : s.members[static_cast<std::size_t>(g)])
+      m->registerObject(s.objects[static_cast<std::size_t>(b)].get());
     m->setup();
     s.managers.push_back(std::move(m));
   }
@@ -138,7 +139,8 @@ void pose_robot(const CollisionWorld& w, CollisionChecker::State& s, int r, cons
     o.setTransform(robot.world_T_base * s.link_poses[l]);
     o.computeAABB();
   }
-  const Iso3 world_T_tool0 = robot.world_T_base * s.link_poses[static_cast<std::size_t>(robot.model->tip_link())] *
+  const Iso3 world_T_tool0 = robot.world_T_base *
+                             s.link_poses[static_cast<std::size_t>(robot.model->tip_link())] *
                              robot.model->tip_link_T_tip();
   auto carried = [&](int body) {
     auto& o = *s.objects[static_cast<std::size_t>(body)];
@@ -164,14 +166,18 @@ void pose_turntable(const CollisionWorld& w, CollisionChecker::State& s, double 
   s.managers.back()->update();
 }
 
-bool check_groups(const CollisionWorld& w, CollisionChecker::State& s, int g, int h, CollisionPair* hit) {
-  if (s.members[static_cast<std::size_t>(g)].empty() || s.members[static_cast<std::size_t>(h)].empty()) return false;
+bool check_groups(const CollisionWorld& w, CollisionChecker::State& s, int g, int h,
+                  CollisionPair* hit) {
+  if (s.members[static_cast<std::size_t>(g)].empty() ||
+      s.members[static_cast<std::size_t>(h)].empty())
+    return false;
   CallbackData d;
   d.world = &w;
   if (g == h) {
     s.managers[static_cast<std::size_t>(g)]->collide(&d, broad_callback);
   } else {
-    s.managers[static_cast<std::size_t>(g)]->collide(s.managers[static_cast<std::size_t>(h)].get(), &d, broad_callback);
+    s.managers[static_cast<std::size_t>(g)]->collide(s.managers[static_cast<std::size_t>(h)].get(),
+                                                     &d, broad_callback);
   }
   if (d.found && hit) *hit = d.hit;
   return d.found;
@@ -185,7 +191,9 @@ bool CollisionChecker::robot_in_collision(int robot, const Joints& q, CollisionP
   return check_groups(*world_, *state_, g, g, hit) || check_groups(*world_, *state_, g, 0, hit);
 }
 
-void CollisionChecker::set_robot(int robot, const Joints& q) { pose_robot(*world_, *state_, robot, q); }
+void CollisionChecker::set_robot(int robot, const Joints& q) {
+  pose_robot(*world_, *state_, robot, q);
+}
 
 bool CollisionChecker::turntable_in_collision(double angle, CollisionPair* hit) {
   const int g = world_->impl().groups - 1;
@@ -224,6 +232,32 @@ bool CollisionChecker::in_collision(const CellConfiguration& q, CollisionPair* h
   return false;
 }
 
+bool CollisionChecker::in_collision_exhaustive(const CellConfiguration& q, CollisionPair* hit) {
+  const Cell& cell = world_->cell();
+  if (static_cast<int>(q.size()) != cell.num_axes())
+    throw Error("in_collision_exhaustive: wrong number of axes");
+  for (int r = 0; r < static_cast<int>(cell.robots.size()); ++r)
+    pose_robot(*world_, *state_, r, cell.robot_joints(q, r));
+  if (cell.turntable_axis() >= 0)
+    pose_turntable(*world_, *state_, q[static_cast<std::size_t>(cell.turntable_axis())]);
+  const auto& group = world_->impl().group;
+  CallbackData d;
+  d.world = world_;
+  const int nb = static_cast<int>(state_->objects.size());
+  for (int a = 0; a < nb; ++a) {
+    for (int b = a + 1; b < nb; ++b) {
+      if (group[static_cast<std::size_t>(a)] == 0 && group[static_cast<std::size_t>(b)] == 0)
+        continue;
+      if (narrow(state_->objects[static_cast<std::size_t>(a)].get(),
+                 state_->objects[static_cast<std::size_t>(b)].get(), d)) {
+        if (hit) *hit = d.hit;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 // -------------------------------------------------------------------------------------------
 // World.
 
@@ -234,8 +268,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
   Impl& impl = *impl_;
   const int n = static_cast<int>(cell.robots.size());
   impl.groups = 1 + n + (cell.part.mount == PartMount::kTurntable ? 1 : 0);
-  auto add = [&](CollisionBody body, std::shared_ptr<fcl::CollisionGeometryd> geom, const Iso3& offset,
-                 int group, int triangles) {
+  auto add = [&](CollisionBody body, std::shared_ptr<fcl::CollisionGeometryd> geom,
+                 const Iso3& offset, int group, int triangles) {
     bodies_.push_back(std::move(body));
     impl.geometry.push_back(std::move(geom));
     impl.offset.push_back(offset);
@@ -258,17 +292,18 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
         merged.append(m);
       }
       if (merged.triangles.empty()) continue;
-      CollisionBody b{CollisionBody::Kind::kLink, robot.name + "/" + links[l].name, r, static_cast<int>(l)};
-      impl.robot_link_body[static_cast<std::size_t>(r)][l] =
-          add(b, make_bvh(merged), Iso3::Identity(), 1 + r, static_cast<int>(merged.triangles.size()));
+      CollisionBody b{CollisionBody::Kind::kLink, robot.name + "/" + links[l].name, r,
+                      static_cast<int>(l)};
+      impl.robot_link_body[static_cast<std::size_t>(r)][l] = add(
+          b, make_bvh(merged), Iso3::Identity(), 1 + r, static_cast<int>(merged.triangles.size()));
     }
   }
   // Scanner box on its robot's tool0.
   if (cell.scanner.box_size.minCoeff() > 0) {
     const Vec3& s = cell.scanner.box_size;
     impl.scanner_body = add({CollisionBody::Kind::kScanner, "scanner", cell.scanner.robot, -1},
-                            std::make_shared<fcl::Boxd>(s.x(), s.y(), s.z()), cell.scanner.tool0_T_box,
-                            1 + cell.scanner.robot, 12);
+                            std::make_shared<fcl::Boxd>(s.x(), s.y(), s.z()),
+                            cell.scanner.tool0_T_box, 1 + cell.scanner.robot, 12);
   }
   // Part.
   if (!cell.part_mesh.triangles.empty()) {
@@ -280,7 +315,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
                              cell.part.tool0_T_part, 1 + cell.part.robot, tri);
         break;
       case PartMount::kTable:
-        impl.part_body = add({CollisionBody::Kind::kPart, "part", -1, -1}, geom, cell.part.world_T_part, 0, tri);
+        impl.part_body =
+            add({CollisionBody::Kind::kPart, "part", -1, -1}, geom, cell.part.world_T_part, 0, tri);
         break;
       case PartMount::kTurntable:
         impl.part_body = add({CollisionBody::Kind::kPart, "part", -1, -1}, geom,
@@ -293,8 +329,9 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     const Turntable& t = cell.part.turntable;
     Iso3 off = Iso3::Identity();
     off.translation() = Vec3(0, 0, -0.5 * t.thickness);
-    impl.table_body = add({CollisionBody::Kind::kTurntable, "turntable", -1, -1},
-                          std::make_shared<fcl::Cylinderd>(t.radius, t.thickness), off, impl.groups - 1, 0);
+    impl.table_body =
+        add({CollisionBody::Kind::kTurntable, "turntable", -1, -1},
+            std::make_shared<fcl::Cylinderd>(t.radius, t.thickness), off, impl.groups - 1, 0);
   }
   // Obstacles (static).
   std::vector<int> floors;
@@ -302,8 +339,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     CollisionBody b{CollisionBody::Kind::kObstacle, o.name, -1, -1};
     int id;
     if (o.box) {
-      id = add(b, std::make_shared<fcl::Boxd>(o.box_size.x(), o.box_size.y(), o.box_size.z()), o.world_T_box,
-               0, 12);
+      id = add(b, std::make_shared<fcl::Boxd>(o.box_size.x(), o.box_size.y(), o.box_size.z()),
+               o.world_T_box, 0, 12);
     } else {
       id = add(b, make_bvh(o.mesh), Iso3::Identity(), 0, static_cast<int>(o.mesh.triangles.size()));
     }
@@ -315,7 +352,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
   auto allow = [&](int a, int b) {
     if (a < 0 || b < 0 || a == b) return false;
     if (allowed_[static_cast<std::size_t>(a * nb + b)]) return false;
-    allowed_[static_cast<std::size_t>(a * nb + b)] = allowed_[static_cast<std::size_t>(b * nb + a)] = 1;
+    allowed_[static_cast<std::size_t>(a * nb + b)] =
+        allowed_[static_cast<std::size_t>(b * nb + a)] = 1;
     return true;
   };
 
@@ -324,7 +362,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     const auto& lb = impl.robot_link_body[static_cast<std::size_t>(r)];
     const int tip = cell.robots[static_cast<std::size_t>(r)].model->tip_link();
     for (int f : floors) stats_.allowed_mounting += allow(lb[0], f);
-    if (cell.scanner.robot == r) stats_.allowed_mounting += allow(impl.scanner_body, lb[static_cast<std::size_t>(tip)]);
+    if (cell.scanner.robot == r)
+      stats_.allowed_mounting += allow(impl.scanner_body, lb[static_cast<std::size_t>(tip)]);
     if (cell.part.mount == PartMount::kRobot && cell.part.robot == r) {
       stats_.allowed_mounting += allow(impl.part_body, lb[static_cast<std::size_t>(tip)]);
     }
@@ -352,13 +391,14 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     std::vector<std::pair<int, int>> candidates;
     for (std::size_t i = 0; i < lb.size(); ++i) {
       for (std::size_t j = i + 1; j < lb.size(); ++j) {
-        if (lb[i] >= 0 && lb[j] >= 0 && !allowed(lb[i], lb[j])) candidates.emplace_back(lb[i], lb[j]);
+        if (lb[i] >= 0 && lb[j] >= 0 && !allowed(lb[i], lb[j]))
+          candidates.emplace_back(lb[i], lb[j]);
       }
     }
     auto touching = [&](int a, int b) {
       fcl::CollisionResultd result;
-      fcl::collide(s.objects[static_cast<std::size_t>(a)].get(), s.objects[static_cast<std::size_t>(b)].get(),
-                   d.request, result);
+      fcl::collide(s.objects[static_cast<std::size_t>(a)].get(),
+                   s.objects[static_cast<std::size_t>(b)].get(), d.request, result);
       return result.isCollision();
     };
     // (1) In contact at the zero pose (the robot's calibration pose, collision-free by
@@ -376,7 +416,8 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     Rng rng(derive_seed(options.seed, static_cast<std::uint64_t>(r)));
     for (int k = 0; k < options.acm_random_configurations && !always.empty(); ++k) {
       Joints q{};
-      for (int a = 0; a < 6; ++a) q[a] = lim.lower[a] + uniform01(rng) * (lim.upper[a] - lim.lower[a]);
+      for (int a = 0; a < 6; ++a)
+        q[a] = lim.lower[a] + uniform01(rng) * (lim.upper[a] - lim.lower[a]);
       pose_robot(*this, s, r, q);
       std::vector<std::pair<int, int>> still;
       for (const auto& [a, b] : always) {
@@ -399,10 +440,13 @@ bool CollisionWorld::allowed(int a, int b) const {
 
 std::string CollisionWorld::pair_name(const CollisionPair& p) const {
   if (p.a < 0 || p.b < 0) return "none";
-  return bodies_[static_cast<std::size_t>(p.a)].name + " / " + bodies_[static_cast<std::size_t>(p.b)].name;
+  return bodies_[static_cast<std::size_t>(p.a)].name + " / " +
+         bodies_[static_cast<std::size_t>(p.b)].name;
 }
 
-CollisionChecker CollisionWorld::checker() const { return CollisionChecker(*this); }
+CollisionChecker CollisionWorld::checker() const {
+  return CollisionChecker(*this);
+}
 
 bool CollisionWorld::in_collision(const CellConfiguration& q, CollisionPair* hit) const {
   CollisionChecker c(*this);

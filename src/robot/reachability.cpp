@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
@@ -15,7 +16,8 @@ std::string ReachabilityOptions::validate() const {
   if (max_samples < 1) return "max_samples must be >= 1";
   if (max_per_sample < 1) return "max_per_sample must be >= 1";
   if (threads < 0) return "threads must be >= 0";
-  if (!(fk_tolerance > 0) || !std::isfinite(fk_tolerance)) return "fk_tolerance must be finite and > 0";
+  if (!(fk_tolerance > 0) || !std::isfinite(fk_tolerance))
+    return "fk_tolerance must be finite and > 0";
   return {};
 }
 
@@ -23,8 +25,8 @@ namespace {
 
 // The IK solutions of one arm, one per geometric configuration: of the turn variants of a
 // solution (equal after wrapping to (-pi, pi]) the one with the smallest largest |q_i|.
-std::vector<Joints> solve_distinct(const CellRobot& robot, const Iso3& base_T_tool0, const IkOptions& ik,
-                                   IkStats& stats) {
+std::vector<Joints> solve_distinct(const CellRobot& robot, const Iso3& base_T_tool0,
+                                   const IkOptions& ik, IkStats& stats) {
   std::vector<Joints> all = solve_ik(robot.opw, robot.limits, base_T_tool0, ik, &stats);
   std::vector<Joints> out;
   std::vector<Joints> keys;
@@ -41,7 +43,7 @@ std::vector<Joints> solve_distinct(const CellRobot& robot, const Iso3& base_T_to
       bool same = true;
       for (int i = 0; i < 6 && same; ++i) {
         double d = std::abs(k[i] - keys[j][i]);
-        d = std::min(d, 2.0 * M_PI - d);
+        d = std::min(d, 2.0 * std::numbers::pi - d);
         same = d < 1e-9;
       }
       if (same) {
@@ -106,7 +108,9 @@ struct Solver {
     const int sr = cell.scanner.robot;
     const std::size_t so = static_cast<std::size_t>(cell.axis_offset(sr));
     CellConfiguration q = cell.home;
-    auto full = [&] { return static_cast<int>(out.configurations.size()) >= opt.max_configurations; };
+    auto full = [&] {
+      return static_cast<int>(out.configurations.size()) >= opt.max_configurations;
+    };
     // Robots that carry neither the scanner nor the part stay at home.
     for (int r = 0; r < static_cast<int>(cell.robots.size()); ++r) {
       if (r != sr && !(cell.part.mount == PartMount::kRobot && r == cell.part.robot)) {

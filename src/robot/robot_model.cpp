@@ -3,14 +3,14 @@
 
 #include <console_bridge/console.h>
 
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include "sightline/core/error.hpp"
 #include "sightline/mesh/mesh_io.hpp"
@@ -54,7 +54,8 @@ CollisionShape make_shape(const urdf::Collision& c, const std::filesystem::path&
                           const std::string& source, const std::string& link) {
   CollisionShape s;
   s.link_T_shape = to_iso(c.origin);
-  if (!c.geometry) throw Error(with_file(source, "link '" + link + "': collision without geometry"));
+  if (!c.geometry)
+    throw Error(with_file(source, "link '" + link + "': collision without geometry"));
   switch (c.geometry->type) {
     case urdf::Geometry::MESH: {
       const auto& g = static_cast<const urdf::Mesh&>(*c.geometry);
@@ -67,8 +68,8 @@ CollisionShape make_shape(const urdf::Collision& c, const std::filesystem::path&
       std::filesystem::path file = name;
       if (file.is_relative()) file = directory / file;
       if (!std::filesystem::is_regular_file(file)) {
-        throw Error(with_file(file.string(), "collision mesh of link '" + link + "' (in " + source +
-                                                 ") not found"));
+        throw Error(with_file(
+            file.string(), "collision mesh of link '" + link + "' (in " + source + ") not found"));
       }
       MeshLoadOptions options;
       options.units = InputUnits::kMetre;
@@ -145,7 +146,8 @@ RobotModel RobotModel::from_string(const std::string& xml, const std::filesystem
   std::vector<urdf::JointConstSharedPtr> path;
   for (urdf::LinkConstSharedPtr l = tip_link; l->name != base;) {
     const urdf::JointConstSharedPtr j = l->parent_joint;
-    if (!j) throw Error(with_file(source, "link '" + tip + "' does not descend from '" + base + "'"));
+    if (!j)
+      throw Error(with_file(source, "link '" + tip + "' does not descend from '" + base + "'"));
     path.push_back(j);
     l = model->getLink(j->parent_link_name);
     if (!l) throw Error(with_file(source, "joint '" + j->name + "' has no parent link"));
@@ -159,8 +161,8 @@ RobotModel RobotModel::from_string(const std::string& xml, const std::filesystem
     if (j->type == urdf::Joint::FIXED) continue;
     if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS &&
         j->type != urdf::Joint::PRISMATIC) {
-      throw Error(with_file(source, "joint '" + j->name +
-                                        "' on the chain is not revolute, prismatic or fixed"));
+      throw Error(with_file(
+          source, "joint '" + j->name + "' on the chain is not revolute, prismatic or fixed"));
     }
     if (j->mimic) throw Error(with_file(source, "joint '" + j->name + "' on the chain is a mimic"));
     actuated[j->name] = static_cast<int>(m.joint_names_.size());
@@ -224,9 +226,11 @@ RobotModel RobotModel::from_string(const std::string& xml, const std::filesystem
       } else if (j->type == urdf::Joint::PRISMATIC) {
         l.type = RobotLink::JointType::kPrismatic;
       } else {
-        throw Error(with_file(source, "joint '" + j->name + "' is neither revolute, prismatic nor fixed"));
+        throw Error(
+            with_file(source, "joint '" + j->name + "' is neither revolute, prismatic nor fixed"));
       }
-      if (l.axis.norm() < 1e-12) throw Error(with_file(source, "joint '" + j->name + "' has a zero axis"));
+      if (l.axis.norm() < 1e-12)
+        throw Error(with_file(source, "joint '" + j->name + "' has a zero axis"));
       l.axis.normalize();
       if (const auto a = actuated.find(j->name); a != actuated.end()) {
         l.actuated = a->second;
@@ -248,7 +252,8 @@ RobotModel RobotModel::from_string(const std::string& xml, const std::filesystem
       stack.push_back({child, static_cast<int>(m.links_.size()) - 1, Iso3::Identity()});
     }
   }
-  if (!tip_found) throw Error(with_file(source, "link '" + tip + "' not found under '" + base + "'"));
+  if (!tip_found)
+    throw Error(with_file(source, "link '" + tip + "' not found under '" + base + "'"));
   return m;
 }
 
@@ -260,7 +265,8 @@ int RobotModel::link_index(const std::string& name) const {
 }
 
 JointLimits RobotModel::limits() const {
-  if (dof() != 6) throw Error(name_ + ": JointLimits needs 6 axes, the chain has " + std::to_string(dof()));
+  if (dof() != 6)
+    throw Error(name_ + ": JointLimits needs 6 axes, the chain has " + std::to_string(dof()));
   JointLimits l;
   for (int i = 0; i < 6; ++i) {
     l.lower[i] = lower_[i];

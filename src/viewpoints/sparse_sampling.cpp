@@ -109,6 +109,9 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
 std::string RefinementOptions::validate() const {
   if (steps < 0) return "refinement steps must be >= 0";
   if (!(shift >= 0) || !std::isfinite(shift)) return "refinement shift must be >= 0";
+  if (!(depth_shift >= 0) || !std::isfinite(depth_shift)) return "refinement depth shift must be >= 0";
+  if (climb_rounds < 0) return "climb rounds must be >= 0";
+  if (!(climb_scale > 0 && climb_scale <= 1)) return "climb scale must be in (0, 1]";
   if (!(tilt_deg >= 0) || !std::isfinite(tilt_deg)) return "refinement tilt must be >= 0";
   return {};
 }
@@ -121,6 +124,11 @@ std::vector<Pose> refinement_perturbations(const Pose& view, const ScannerModel&
   if (options.shift > 0) {
     for (const Vec3& d : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0)}) {
       out.push_back(view * Pose(options.shift * d, Quat::Identity()));
+    }
+  }
+  if (options.depth_shift > 0) {
+    for (double s : {options.depth_shift, -options.depth_shift}) {
+      out.push_back(view * Pose(Vec3(0, 0, s), Quat::Identity()));
     }
   }
   for (double roll : options.rolls_deg) {
@@ -162,19 +170,29 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     }
     if (best_j == a.num_views()) break;  // nothing adds coverage
     ++st.steps;
-    const auto perturbed = refinement_perturbations(candidates.views[best_j], scanner, options);
-    SimulationResult sim = simulate_views(scene, scanner, perturbed, sim_options);
-    st.views_simulated += perturbed.size();
-    st.rays_cast += sim.rays_cast;
     std::size_t chosen = best_j;
     std::size_t chosen_gain = best;
-    for (std::size_t v = 0; v < perturbed.size(); ++v) {
-      const std::size_t g = gain_of(sim.visibility.column(v));
-      if (g > chosen_gain) chosen_gain = g, chosen = a.num_views() + v;
+    RefinementOptions round = options;
+    for (int r = 0; r <= options.climb_rounds; ++r) {
+      const auto perturbed = refinement_perturbations(candidates.views[chosen], scanner, round);
+      SimulationResult sim = simulate_views(scene, scanner, perturbed, sim_options);
+      st.views_simulated += perturbed.size();
+      st.rays_cast += sim.rays_cast;
+      const std::size_t first = candidates.visibility.num_views();
+      const std::size_t before = chosen;
+      for (std::size_t v = 0; v < perturbed.size(); ++v) {
+        const std::size_t g = gain_of(sim.visibility.column(v));
+        if (g > chosen_gain) chosen_gain = g, chosen = first + v;
+      }
+      candidates.views.insert(candidates.views.end(), perturbed.begin(), perturbed.end());
+      candidates.visibility.append_columns(sim.visibility);
+      if (chosen == before) break;  // a local optimum at this scale
+      round.shift *= options.climb_scale;
+      round.depth_shift *= options.climb_scale;
+      round.tilt_deg *= options.climb_scale;
+      for (double& roll : round.rolls_deg) roll *= options.climb_scale;
     }
     if (chosen != best_j) ++st.improved;
-    candidates.views.insert(candidates.views.end(), perturbed.begin(), perturbed.end());
-    candidates.visibility.append_columns(sim.visibility);
     for (std::uint32_t r : candidates.visibility.column(chosen)) covered[r] = 1;
   }
   st.seconds = seconds_since(t0);

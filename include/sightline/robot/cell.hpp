@@ -24,19 +24,19 @@ using CellConfiguration = std::vector<double>;
 
 struct CellRobot {
   std::string name;
-  std::filesystem::path urdf;                 // resolved path
-  std::shared_ptr<const RobotModel> model;    // the URDF chain (collision geometry)
-  OpwParameters opw;                          // analytic IK/FK; checked against the chain on load
-  std::string opw_preset;                     // preset name, "" when given explicitly
-  JointLimits limits;                         // from the URDF
+  std::filesystem::path urdf;               // resolved path
+  std::shared_ptr<const RobotModel> model;  // the URDF chain (collision geometry)
+  OpwParameters opw;                        // analytic IK/FK; checked against the chain on load
+  std::string opw_preset;                   // preset name, "" when given explicitly
+  JointLimits limits;                       // from the URDF
   Iso3 world_T_base = Iso3::Identity();
 };
 
 struct ScannerMount {
-  int robot = -1;                                // index into Cell::robots
-  Iso3 tool0_T_scanner = Iso3::Identity();       // the hand-eye transform
-  Vec3 box_size = Vec3(0.25, 0.12, 0.15);        // m, full sides of the scanner's collision box
-  Iso3 tool0_T_box = Iso3::Identity();           // pose of the box centre in tool0
+  int robot = -1;                           // index into Cell::robots
+  Iso3 tool0_T_scanner = Iso3::Identity();  // the hand-eye transform
+  Vec3 box_size = Vec3(0.25, 0.12, 0.15);   // m, full sides of the scanner's collision box
+  Iso3 tool0_T_box = Iso3::Identity();      // pose of the box centre in tool0
 };
 
 struct Turntable {
@@ -53,28 +53,28 @@ enum class PartMount { kRobot, kTable, kTurntable };
 
 struct PartHolder {
   PartMount mount = PartMount::kTable;
-  int robot = -1;                          // kRobot: index into Cell::robots
-  Iso3 tool0_T_part = Iso3::Identity();    // kRobot: the mounting transform
-  Iso3 world_T_part = Iso3::Identity();    // kTable
-  Turntable turntable;                     // kTurntable
+  int robot = -1;                        // kRobot: index into Cell::robots
+  Iso3 tool0_T_part = Iso3::Identity();  // kRobot: the mounting transform
+  Iso3 world_T_part = Iso3::Identity();  // kTable
+  Turntable turntable;                   // kTurntable
 };
 
 /// A static obstacle, its triangles in the world frame.
 struct Obstacle {
   std::string name;
-  TriangleMesh mesh;     // world frame (boxes too, tessellated)
-  bool floor = false;    // the floor: robot bases (and the turntable) stand on it, exempt
-  bool box = false;      // a solid box (the floor is one): box_size at world_T_box
-  Vec3 box_size = Vec3::Zero();          // m, full sides
-  Iso3 world_T_box = Iso3::Identity();   // box centre
+  TriangleMesh mesh;             // world frame (boxes too, tessellated)
+  bool floor = false;            // the floor: robot bases (and the turntable) stand on it, exempt
+  bool box = false;              // a solid box (the floor is one): box_size at world_T_box
+  Vec3 box_size = Vec3::Zero();  // m, full sides
+  Iso3 world_T_box = Iso3::Identity();  // box centre
 };
 
 /// Redundancy sampling of the part arm's tool0 (flange) pose in the world.
 struct FlangeSampling {
-  Vec3 center = Vec3::Zero();                    // m, world
-  Vec3 size = Vec3::Constant(0.5);               // m, full sides of the position box
-  Vec3 rpy = Vec3::Zero();                       // rad, nominal orientation (roll, pitch, yaw)
-  Vec3 range = Vec3::Zero();                     // rad, +- deviation about tool0's x, y, z
+  Vec3 center = Vec3::Zero();       // m, world
+  Vec3 size = Vec3::Constant(0.5);  // m, full sides of the position box
+  Vec3 rpy = Vec3::Zero();          // rad, nominal orientation (roll, pitch, yaw)
+  Vec3 range = Vec3::Zero();        // rad, +- deviation about tool0's x, y, z
 };
 
 struct Cell {

@@ -41,10 +41,10 @@ struct CollisionWorldOptions {
 struct CollisionWorldStats {
   int bodies = 0;
   int triangles = 0;
-  int allowed_adjacent = 0;   // parent-child link pairs
-  int allowed_contact = 0;    // same-robot link pairs in contact at the zero pose, or in every
-                              // random configuration (touching by construction)
-  int allowed_mounting = 0;   // part-flange, scanner-link_6, base-floor, part-turntable ...
+  int allowed_adjacent = 0;  // parent-child link pairs
+  int allowed_contact = 0;   // same-robot link pairs in contact at the zero pose, or in every
+                             // random configuration (touching by construction)
+  int allowed_mounting = 0;  // part-flange, scanner-link_6, base-floor, part-turntable ...
 };
 
 class CollisionChecker;
@@ -93,14 +93,20 @@ class CollisionChecker {
   /// the first hit and reports it in `hit`. Boolean query only (no distances).
   [[nodiscard]] bool in_collision(const CellConfiguration& q, CollisionPair* hit = nullptr);
 
+  /// The same answer without the broad phase: every non-exempt pair through the narrow phase
+  /// (a slow reference for tests).
+  [[nodiscard]] bool in_collision_exhaustive(const CellConfiguration& q,
+                                             CollisionPair* hit = nullptr);
+
   /// Staged check for the reachability search: robot r's bodies (links and what it carries) at
   /// joints q against themselves and the static world (obstacles, floor, fixed part/table), other
   /// robots ignored. A configuration is free iff every robot passes this and robots_free().
   [[nodiscard]] bool robot_in_collision(int robot, const Joints& q, CollisionPair* hit = nullptr);
   /// Only poses robot r's bodies (for robot_vs_others()).
   void set_robot(int robot, const Joints& q);
-  /// After set_robot() / robot_in_collision() (or in_collision()) has posed every robot (and set_turntable),
-  /// whether the bodies of robot r hit those of any other robot or the turntable's moving bodies.
+  /// After set_robot() / robot_in_collision() (or in_collision()) has posed every robot (and
+  /// set_turntable), whether the bodies of robot r hit those of any other robot or the turntable's
+  /// moving bodies.
   [[nodiscard]] bool robot_vs_others(int robot, CollisionPair* hit = nullptr);
   /// Poses the turntable (and the part on it) at angle a (rad) and checks its moving bodies
   /// against the static world.

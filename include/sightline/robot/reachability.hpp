@@ -16,25 +16,25 @@
 namespace sightline {
 
 struct ReachabilityOptions {
-  int max_configurations = 8;   // configurations kept per viewpoint, >= 1
-  int max_samples = 64;         // redundancy samples tried per viewpoint, >= 1 (a cell without
-                                // redundancy, the part on a fixed table, uses one)
-  int max_per_sample = 2;       // configurations kept from one redundancy sample, >= 1 (keeps
-                                // the cluster diverse in the part arm's pose / table angle)
-  std::uint64_t seed = 1;       // redundancy sampling
-  int threads = 0;              // 0 = all hardware threads
-  double fk_tolerance = 1e-6;   // m and rad, IK solutions verified by FK
+  int max_configurations = 8;  // configurations kept per viewpoint, >= 1
+  int max_samples = 64;        // redundancy samples tried per viewpoint, >= 1 (a cell without
+                               // redundancy, the part on a fixed table, uses one)
+  int max_per_sample = 2;      // configurations kept from one redundancy sample, >= 1 (keeps
+                               // the cluster diverse in the part arm's pose / table angle)
+  std::uint64_t seed = 1;      // redundancy sampling
+  int threads = 0;             // 0 = all hardware threads
+  double fk_tolerance = 1e-6;  // m and rad, IK solutions verified by FK
   [[nodiscard]] std::string validate() const;  // empty if fine
 };
 
 /// Counters for one viewpoint (summed over viewpoints in ReachabilityResult::totals).
 struct ReachabilityStats {
-  int samples = 0;              // redundancy samples tried
-  int part_ik_solutions = 0;    // part-arm IK solutions within limits (0 without a part arm)
-  int scanner_ik_solutions = 0; // scanner-arm IK solutions, FK-verified, before the limits
-  int rejected_limits = 0;      // IK solutions (either arm) outside the joint limits
-  int rejected_collision = 0;   // configurations (or part-arm poses) rejected by collision
-  int configurations = 0;       // configurations kept
+  int samples = 0;               // redundancy samples tried
+  int part_ik_solutions = 0;     // part-arm IK solutions within limits (0 without a part arm)
+  int scanner_ik_solutions = 0;  // scanner-arm IK solutions, FK-verified, before the limits
+  int rejected_limits = 0;       // IK solutions (either arm) outside the joint limits
+  int rejected_collision = 0;    // configurations (or part-arm poses) rejected by collision
+  int configurations = 0;        // configurations kept
 };
 
 struct ViewpointReach {
@@ -46,8 +46,8 @@ struct ViewpointReach {
 struct ReachabilityResult {
   std::vector<ViewpointReach> viewpoints;  // one per input viewpoint, same order
   ReachabilityStats totals;
-  int reachable = 0;                       // viewpoints with at least one configuration
-  double seconds = 0.0;                    // wall time
+  int reachable = 0;     // viewpoints with at least one configuration
+  double seconds = 0.0;  // wall time
 };
 
 /// The configurations for every viewpoint (T_part_scanner in the part frame). Each kept

@@ -23,8 +23,8 @@ struct CollisionShape {
   /// kMesh: the triangles in the shape frame, the URDF scale applied (m). kBox, kCylinder and
   /// kSphere: a closed tessellation of the primitive, so every consumer can treat shapes alike.
   TriangleMesh mesh;
-  Vec3 size = Vec3::Zero();  // kBox: full sides; kCylinder: (radius, radius, length);
-                             // kSphere: (radius, radius, radius); kMesh: the URDF scale
+  Vec3 size = Vec3::Zero();    // kBox: full sides; kCylinder: (radius, radius, length);
+                               // kSphere: (radius, radius, radius); kMesh: the URDF scale
   std::filesystem::path file;  // kMesh: the resolved mesh file
 };
 
@@ -33,17 +33,17 @@ struct RobotLink {
   enum class JointType { kFixed, kRevolute, kPrismatic };
 
   std::string name;
-  int parent = -1;                        // index in RobotModel::links(); -1 for the root
-  std::string joint;                      // name of the moving joint ("" for the root)
-  JointType type = JointType::kFixed;     // kFixed only for the root
+  int parent = -1;                         // index in RobotModel::links(); -1 for the root
+  std::string joint;                       // name of the moving joint ("" for the root)
+  JointType type = JointType::kFixed;      // kFixed only for the root
   Iso3 parent_T_joint = Iso3::Identity();  // the joint origin, fixed joints above it folded in
-  Vec3 axis = Vec3::UnitZ();              // unit, in the joint frame
-  int actuated = -1;                      // index 0..dof-1 of the actuated joint driving it, or
-                                          // of the joint it mimics
-  double multiplier = 1.0;                // value = multiplier * q[actuated] + offset
-  double offset = 0.0;                    //   (1, 0 for an actuated joint)
+  Vec3 axis = Vec3::UnitZ();               // unit, in the joint frame
+  int actuated = -1;                       // index 0..dof-1 of the actuated joint driving it, or
+                                           // of the joint it mimics
+  double multiplier = 1.0;                 // value = multiplier * q[actuated] + offset
+  double offset = 0.0;                     //   (1, 0 for an actuated joint)
   bool mimic = false;
-  std::vector<CollisionShape> shapes;     // link frame; fixed children's shapes folded in
+  std::vector<CollisionShape> shapes;  // link frame; fixed children's shapes folded in
 };
 
 /// The serial chain of a 6-axis (or n-axis) arm.

@@ -1,0 +1,182 @@
+// Cell description. Oracles: the values written in the bundled YAML files, the README's zero
+// poses of both arms placed by hand-computed base transforms, and error cases.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "sightline/core/error.hpp"
+#include "sightline/core/units.hpp"
+#include "sightline/mesh/shapes.hpp"
+#include "sightline/robot/cell.hpp"
+
+using namespace sightline;
+
+namespace {
+
+const std::filesystem::path kData = std::filesystem::path(SIGHTLINE_SOURCE_DIR) / "data";
+const TriangleMesh kPart = shapes::box(Vec3(0.2, 0.2, 0.2));
+
+std::filesystem::path temp_dir() {
+  auto d = std::filesystem::temp_directory_path() /
+           ("sightline_cell_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// A minimal valid cell YAML (absolute URDF paths) with `part` and extra text appended.
+std::string yaml_cell(const std::string& part, const std::string& extra = "") {
+  const auto u = (kData / "robots/abb_irb6700_235_265/abb_irb6700_235_265.urdf").string();
+  return "robots:\n  - name: arm\n    urdf: " + u + "\n    opw: irb6700_235_265\n" +
+         "scanner: {robot: arm, T_tool0_scanner: {position: [0, 0, 0.14]}}\n" + part + "\n" + extra;
+}
+
+std::string error_of(const std::filesystem::path& p) {
+  try {
+    (void)load_cell(p, kPart);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Cell, AbbDualAsWritten) {
+  const Cell c = cell_by_name_or_file("abb-dual", kData, kPart);
+  EXPECT_EQ(c.name, "abb-dual");
+  ASSERT_EQ(c.robots.size(), 2u);
+  EXPECT_EQ(c.num_axes(), 12);
+  EXPECT_EQ(c.turntable_axis(), -1);
+  EXPECT_EQ(c.robots[0].opw_preset, "irb4600_60_205");
+  EXPECT_EQ(c.robots[1].opw_preset, "irb6700_235_265");
+  EXPECT_EQ(c.part.mount, PartMount::kRobot);
+  EXPECT_EQ(c.part.robot, 0);
+  EXPECT_EQ(c.scanner.robot, 1);
+  EXPECT_LT((c.scanner.tool0_T_scanner.translation() - Vec3(0, 0, 0.14)).norm(), 1e-12);
+  EXPECT_LT((c.scanner.box_size - Vec3(0.25, 0.12, 0.15)).norm(), 1e-12);
+  EXPECT_LT((c.part.tool0_T_part.translation() - Vec3(0, 0, 0.15)).norm(), 1e-12);
+  ASSERT_EQ(c.home.size(), 12u);
+  EXPECT_NEAR(c.home[1], deg2rad(-30), 1e-12);
+  EXPECT_NEAR(c.home[7], deg2rad(-40), 1e-12);
+  ASSERT_EQ(c.obstacles.size(), 1u);
+  EXPECT_TRUE(c.obstacles[0].floor);
+  EXPECT_NEAR(c.obstacles[0].mesh.bounds().max.z(), 0.0, 1e-12);  // floor top at z = 0
+  EXPECT_LT((c.sampling.center - Vec3(1.1, 0, 1.3)).norm(), 1e-12);
+  EXPECT_LT((c.sampling.size - Vec3::Constant(0.5)).norm(), 1e-12);
+  EXPECT_NEAR(c.sampling.range.z(), std::numbers::pi, 1e-12);
+  EXPECT_EQ(c.part_mesh.num_triangles(), kPart.num_triangles());
+  EXPECT_EQ(c.axis_names()[6], "scanner_arm/joint_1");
+  EXPECT_NEAR(c.axis_speeds()[0], deg2rad(175), 2e-3);
+  EXPECT_NEAR(c.axis_speeds()[6], deg2rad(100), 1e-6);
+  EXPECT_TRUE(c.within_limits(c.home));
+  EXPECT_EQ(c.validate(), "");
+}
+
+TEST(Cell, BasePosesPlaceTheZeroPoses) {
+  // README zero poses: 4600 tool0 at (1.270, 0, 1.570), 6700 at (1.7025, 0, 2.115), both with z
+  // along base x. The 4600 stands at the origin; the 6700 at (2.6, 0, 0) turned by 180 deg, so its
+  // tool0 is at (2.6 - 1.7025, 0, 2.115) pointing along -x.
+  const Cell c = cell_by_name_or_file("abb-dual", kData, kPart);
+  const CellConfiguration zero(12, 0.0);
+  const Iso3 a = c.world_T_tool0(zero, 0), b = c.world_T_tool0(zero, 1);
+  EXPECT_LT((a.translation() - Vec3(1.270, 0, 1.570)).norm(), 1e-9);
+  EXPECT_LT((b.translation() - Vec3(0.8975, 0, 2.115)).norm(), 1e-9);
+  EXPECT_LT((a.linear().col(2) - Vec3::UnitX()).norm(), 1e-9);
+  EXPECT_LT((b.linear().col(2) + Vec3::UnitX()).norm(), 1e-9);
+  // The part 0.15 m along tool0 z, the scanner 0.14 m along the 6700's tool0 z.
+  EXPECT_LT((c.world_T_part(zero).translation() - Vec3(1.42, 0, 1.57)).norm(), 1e-9);
+  EXPECT_LT((c.world_T_scanner(zero).translation() - Vec3(0.7575, 0, 2.115)).norm(), 1e-9);
+  const Iso3 ps = c.part_T_scanner(zero);
+  EXPECT_LT((ps.translation() - c.world_T_part(zero).inverse() * Vec3(0.7575, 0, 2.115)).norm(),
+            1e-9);
+}
+
+TEST(Cell, SingleTurntable) {
+  const Cell c = cell_by_name_or_file("single-turntable", kData, kPart);
+  ASSERT_EQ(c.robots.size(), 1u);
+  EXPECT_EQ(c.num_axes(), 7);
+  EXPECT_EQ(c.turntable_axis(), 6);
+  EXPECT_EQ(c.part.mount, PartMount::kTurntable);
+  EXPECT_NEAR(c.part.turntable.max_speed, deg2rad(90), 1e-12);
+  EXPECT_NEAR(c.axis_upper()[6], std::numbers::pi, 1e-12);
+  EXPECT_EQ(c.axis_names()[6], "turntable");
+  // Part at the table axis (1.6, 0, 0.7) + 0.1 up, rotated about z by the axis value; a point
+  // at (0.1, 0, 0) in the part frame turns with it.
+  CellConfiguration q = c.home;
+  q[6] = std::numbers::pi / 2;
+  const Iso3 wp = c.world_T_part(q);
+  EXPECT_LT((wp.translation() - Vec3(1.6, 0, 0.8)).norm(), 1e-12);
+  EXPECT_LT((wp * Vec3(0.1, 0, 0) - Vec3(1.6, 0.1, 0.8)).norm(), 1e-12);
+}
+
+TEST(Cell, TableMountAndFileLookup) {
+  const auto dir = temp_dir();
+  const auto p = dir / "table.yaml";
+  std::ofstream(p) << yaml_cell(
+      "part: {table: {position: [1.5, 0, 0.5], rpy_deg: [0, 0, 90]}}",
+      "obstacles: {boxes: [{name: bench, size: [1, 1, 0.4], pose: {position: [1.5, 0, 0.2]}}]}");
+  const Cell c = cell_by_name_or_file(p.string(), kData, kPart);
+  EXPECT_EQ(c.part.mount, PartMount::kTable);
+  EXPECT_EQ(c.num_axes(), 6);
+  const CellConfiguration q(6, 0.0);
+  EXPECT_LT((c.world_T_part(q) * Vec3(1, 0, 0) - Vec3(1.5, 1, 0.5)).norm(), 1e-12);
+  ASSERT_EQ(c.obstacles.size(), 1u);
+  EXPECT_TRUE(c.obstacles[0].box);
+  EXPECT_NEAR(c.obstacles[0].mesh.bounds().max.z(), 0.4, 1e-12);
+  EXPECT_EQ(c.name, "table");  // defaults to the file stem
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cell, BundledNames) {
+  const auto names = bundled_cells(kData);
+  EXPECT_NE(std::find(names.begin(), names.end(), "abb-dual"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "single-turntable"), names.end());
+  try {
+    (void)cell_by_name_or_file("no-such-cell", kData, kPart);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("abb-dual"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Cell, ErrorsNameTheFileOnOneLine) {
+  const auto dir = temp_dir();
+  struct Case {
+    std::string name, text, expect;
+  };
+  const auto u46 = (kData / "robots/abb_irb4600_60_205/abb_irb4600_60_205.urdf").string();
+  const Case cases[] = {
+      {"syntax.yaml", "robots: [\n", "YAML error"},
+      {"norobot.yaml", yaml_cell("part: {robot: nobody, T_tool0_part: {}}"),
+       "no robot named 'nobody'"},
+      {"twoparts.yaml", yaml_cell("part: {table: {}, turntable: {}}"), "exactly one"},
+      {"home.yaml", yaml_cell("part: {table: {}}", "home: [0, 0, 0]"), "home"},
+      {"homelimits.yaml", yaml_cell("part: {table: {}}", "home: [0, 100, 0, 0, 0, 0]"), "limits"},
+      {"key.yaml", yaml_cell("part: {table: {}}", "obstacle: {}"), "unknown key 'obstacle'"},
+      {"valid.yaml", yaml_cell("part: {table: {}}"), ""},
+      {"opw.yaml",
+       "robots:\n  - {name: a, urdf: " + u46 +
+           ", opw: irb6700_235_265}\nscanner: {robot: a}\npart: {table: {}}\n",
+       "disagrees with the URDF chain"},
+      {"urdf.yaml", "robots:\n  - {name: a, urdf: nothere.urdf, opw: irb6700_235_265}\n",
+       "nothere.urdf"},
+  };
+  for (const Case& c : cases) {
+    const auto p = dir / c.name;
+    std::ofstream(p) << c.text;
+    const std::string msg = error_of(p);
+    if (c.expect.empty()) {
+      EXPECT_EQ(msg, "") << c.name;  // the valid control case
+      continue;
+    }
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    if (c.name != "urdf.yaml") {
+      EXPECT_EQ(msg.rfind(p.string() + ": ", 0), 0u) << msg;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
