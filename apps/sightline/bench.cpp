@@ -65,15 +65,10 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
       const SamplingResult sampled = sample_surface(loaded.mesh, so);
       const SimulationScene scene(sampled.points, *caster);
       for (const std::string& method : bench.methods) {
-        ViewPlannerOptions o;
-        o.method = parse_view_method(method);
-        o.spec = spec;
-        o.sparse.sparse.kappa = bench.plan.kappa;
-        o.sparse.min_cov = bench.plan.min_cov;
-        o.refinement.steps = bench.plan.refine_steps;
-        o.refinement.climb_rounds = bench.plan.climb_rounds;
+        PlanCommandOptions po = bench.plan;
+        po.method = method;
+        ViewPlannerOptions o = planner_options(common, po, spec);
         o.seed = std::uint64_t(run);
-        o.threads = common.threads;
         const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, o);
         BenchCell& cell = table[method][model];
         cell.c2.push_back(plan.evaluation.c2);

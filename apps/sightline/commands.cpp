@@ -207,6 +207,8 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   o.refinement.steps = p.refine_steps;
   o.refinement.climb_rounds = p.climb_rounds;
   o.refinement.depth_shift = parse_length(p.depth_shift);
+  o.refinement.shift = parse_length(p.refine_shift);
+  o.refinement.tilt_deg = rad2deg(parse_angle(p.refine_tilt));
   o.evaluation_views = p.evaluation_views;
   o.seed = common.seed;
   o.threads = common.threads;
@@ -232,7 +234,29 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                plan.candidates.views.size(), plan.evaluation.c2, plan.evaluation.c4,
                plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);
   PlanReportInputs inputs{mesh_path, loaded.stats, scanner, options, pts.size(), sampling_seconds};
-  const json doc = plan_to_json(inputs, plan);
+  json doc = plan_to_json(inputs, plan);
+  if (p.coverage > 0) {
+    ViewSelectionOptions so;
+    so.cover.coverage_target = p.coverage;
+    so.cover.time_limit = parse_duration(p.scp_time);
+    so.tour.time_limit = parse_duration(p.tour_time);
+    so.certify = p.certify;
+    so.certify_time_limit = parse_duration(p.certify_time);
+    so.seed = common.seed;
+    so.threads = common.threads;
+    const ViewSelection sel = select_views(plan.candidates, loaded.stats.bounds, so);
+    progress.say("set cover: {} views for {:.1f} % (plain greedy: {}){}; tour {:.1f} s (nearest "
+                 "neighbour {:.1f} s)",
+                 sel.cover.views.size(), 100 * sel.cover.coverage, sel.greedy.views.size(),
+                 sel.exact ? fmt::format(", exact: {} ({}, bound {})", sel.exact->views.size(),
+                                         to_string(sel.exact->status), sel.exact->lower_bound)
+                           : std::string(),
+                 sel.tour.tour.cost, sel.nearest_neighbour.cost);
+    const json s = selection_to_json(sel, plan.candidates);
+    doc["selected"] = s["selected"];
+    doc["tour"] = s["tour"];
+    doc["timings"]["selection"] = sel.seconds;
+  }
   if (!p.output.empty()) {
     io::write_text_atomically(p.output, doc.dump(1) + "\n");
     progress.say("wrote {}", p.output);
@@ -247,6 +271,12 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                              mesh_path, pts.size(), plan.candidates.views.size(), plan.evaluation.c2,
                              plan.evaluation.c4, plan.evaluation.c6, plan.evaluation.auc,
                              plan.timings.total);
+    if (doc.contains("selected")) {
+      std::cout << fmt::format("selected {} views covering {:.2f} %, tour {:.1f} s\n",
+                               doc["selected"]["count"].get<std::size_t>(),
+                               100 * doc["selected"]["coverage"].get<double>(),
+                               doc["tour"]["seconds"].get<double>());
+    }
   }
   return 0;
 }

@@ -33,9 +33,16 @@ struct PlanCommandOptions {
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
-  int climb_rounds = 0;    ///< hill-climbing rounds per refined view
-  std::string depth_shift = "0mm";  ///< refinement shifts along the optical axis
+  int climb_rounds = 6;    ///< hill-climbing rounds per refined view
+  std::string depth_shift = "60mm";  ///< refinement shifts along the optical axis
+  std::string refine_shift = "80mm";  ///< refinement shifts along the image axes
+  std::string refine_tilt = "15deg";   ///< refinement tilts about the image axes
   int evaluation_views = 20;
+  double coverage = 0.9;   ///< eta_vis of the set cover; 0 = no selection (evaluation only)
+  std::string scp_time = "10s";
+  std::string tour_time = "10s";
+  bool certify = false;
+  std::string certify_time = "60s";
   std::string output;      ///< plan.json path ("" = none)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan);

@@ -76,6 +76,16 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   plan_cmd->add_option("--depth-shift", plan.depth_shift,
                        "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
+  plan_cmd->add_option("--refine-shift", plan.refine_shift, "Refinement shifts along the image axes");
+  plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
+  plan_cmd->add_option("--coverage", plan.coverage,
+                       "Coverage target of the set cover, eta_vis (0 = skip selection and tour)")
+      ->check(CLI::Range(0.0, 1.0));
+  plan_cmd->add_option("--scp-time", plan.scp_time, "Time limit of the set cover search (t_scp)");
+  plan_cmd->add_option("--tour-time", plan.tour_time, "Time limit of the tour search (t_rtsp)");
+  plan_cmd->add_flag("--certify", plan.certify,
+                     "Also solve the set cover exactly (CBC) and report the optimum or its bound");
+  plan_cmd->add_option("--certify-time", plan.certify_time, "Time limit of the exact set cover");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(CLI::PositiveNumber);
   add_common(plan_cmd, common, true, true);

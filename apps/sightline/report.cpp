@@ -91,6 +91,44 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
   return doc;
 }
 
+json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates) {
+  json views = json::array();
+  for (std::size_t k = 0; k < s.ordered.size(); ++k) {
+    const std::size_t j = s.ordered[k];
+    json v = pose_json(candidates.views[j]);
+    v["viewpoint"] = j;
+    v["visible"] = candidates.visibility.column(j).size();
+    views.push_back(std::move(v));
+  }
+  json doc = {{"views", std::move(views)},
+              {"count", s.cover.views.size()},
+              {"coverage", s.cover.coverage},
+              {"target", double(s.cover.required) / std::max<std::size_t>(1, candidates.visibility.num_points())},
+              {"best_achievable", s.cover.best_achievable},
+              {"stop", to_string(s.cover.stop)},
+              {"iterations", s.cover.iterations},
+              {"seconds", s.cover.seconds},
+              {"greedy_baseline", {{"count", s.greedy.views.size()},
+                                   {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}}}};
+  if (s.exact) {
+    doc["exact"] = {{"status", to_string(s.exact->status)},
+                    {"count", s.exact->views.size()},
+                    {"lower_bound", s.exact->lower_bound},
+                    {"coverage", s.exact->coverage},
+                    {"merged_rows", s.exact->merged_rows},
+                    {"seconds", s.exact->seconds}};
+  }
+  json tour = {{"cost_model", "task space: max(|dp| / linear_speed, angle / angular_speed)"},
+               {"home", pose_json(s.home)},
+               {"order", s.ordered},
+               {"leg_seconds", s.tour.tour.leg_costs},
+               {"seconds", s.tour.tour.cost},
+               {"stop", to_string(s.tour.stop)},
+               {"search_seconds", s.tour.seconds},
+               {"nearest_neighbour_seconds", s.nearest_neighbour.cost}};
+  return json{{"selected", std::move(doc)}, {"tour", std::move(tour)}};
+}
+
 std::string bench_markdown(const BenchTable& table, const std::vector<std::string>& methods,
                            const std::vector<std::string>& models, int runs) {
   std::string md = "| method | metric |";

@@ -8,10 +8,17 @@
 
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/planner/view_planner.hpp"
+#include "sightline/planner/view_selection.hpp"
 
 namespace sightline::cli {
 
 nlohmann::json mesh_stats_json(const MeshStatistics& s);
+
+struct CommonOptions;
+struct PlanCommandOptions;
+/// The planner options a plan command stands for (shared by `plan` and `bench`).
+ViewPlannerOptions planner_options(const CommonOptions& common, const PlanCommandOptions& p,
+                                   const MeasurementSpec& spec);
 
 struct PlanReportInputs {
   std::string mesh_path;
@@ -23,6 +30,7 @@ struct PlanReportInputs {
 };
 
 nlohmann::json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan);
+nlohmann::json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates);
 nlohmann::json evaluation_json(const CoverageEvaluation& e);
 
 /// One benchmark cell: a model x method, averaged over runs.

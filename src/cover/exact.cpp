@@ -91,8 +91,8 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
     return std::lexicographical_compare(sx.begin(), sx.end(), sy.begin(), sy.end());
   };
   std::sort(points.begin(), points.end(), lex_less);
-  std::vector<std::uint32_t> rep;     // a representative point per merged row
-  std::vector<double> weight;         // multiplicity
+  std::vector<std::uint32_t> rep;  // a representative point per merged row
+  std::vector<double> weight;      // multiplicity
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i > 0 && !lex_less(points[i - 1], points[i])) {
       weight.back() += 1.0;
@@ -195,9 +195,8 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   } else {
     result.status = sol != nullptr ? ExactCoverStatus::kTimeLimit : ExactCoverStatus::kNoSolution;
     // Objective = views - reward with reward in [0, 1): views >= bound.
-    result.lower_bound = std::isfinite(bound) && bound > 0.0
-                             ? static_cast<std::size_t>(std::ceil(bound - 1e-6))
-                             : 1;
+    result.lower_bound =
+        std::isfinite(bound) && bound > 0.0 ? static_cast<std::size_t>(std::ceil(bound - 1e-6)) : 1;
   }
   finish(std::move(views));
   // Defensive: the solution must meet the target (CBC tolerances); otherwise report it.

@@ -53,9 +53,8 @@ GreedyCoverResult greedy_set_cover(const VisibilityMatrix& a, std::size_t max_vi
     result.covered_points += top.gain;
     result.views.push_back(top.column);
     result.gains.push_back(top.gain);
-    result.curve.push_back(m == 0 ? 0.0
-                                  : static_cast<double>(result.covered_points) /
-                                        static_cast<double>(m));
+    result.curve.push_back(
+        m == 0 ? 0.0 : static_cast<double>(result.covered_points) / static_cast<double>(m));
   }
   return result;
 }

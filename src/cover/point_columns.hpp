@@ -10,7 +10,7 @@
 namespace sightline::detail {
 
 struct PointColumns {
-  std::vector<std::uint64_t> ptr;  // num_points + 1
+  std::vector<std::uint64_t> ptr;   // num_points + 1
   std::vector<std::uint32_t> cols;  // ascending per point
 
   explicit PointColumns(const VisibilityMatrix& a) : ptr(a.num_points() + 1, 0), cols(a.nnz()) {

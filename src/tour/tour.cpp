@@ -25,8 +25,7 @@ MoveCost axis_time_cost(Eigen::VectorXd omega) {
 MoveCost pose_time_cost(double linear_speed, double angular_speed) {
   if (!(linear_speed > 0.0) || !(angular_speed > 0.0))
     throw Error("pose_time_cost: speeds must be > 0");
-  return [v = linear_speed, w = angular_speed](const Eigen::VectorXd& a,
-                                                const Eigen::VectorXd& b) {
+  return [v = linear_speed, w = angular_speed](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
     const double dp = (a.head<3>() - b.head<3>()).norm();
     const Eigen::Vector4d qa = a.segment<4>(3).normalized(), qb = b.segment<4>(3).normalized();
     const double dot = std::min(1.0, std::abs(qa.dot(qb)));
@@ -37,8 +36,8 @@ MoveCost pose_time_cost(double linear_speed, double angular_speed) {
 Eigen::VectorXd pose_vector(const Eigen::Vector3d& position,
                             const Eigen::Quaterniond& orientation) {
   Eigen::VectorXd v(7);
-  v << position.x(), position.y(), position.z(), orientation.w(), orientation.x(),
-      orientation.y(), orientation.z();
+  v << position.x(), position.y(), position.z(), orientation.w(), orientation.x(), orientation.y(),
+      orientation.z();
   return v;
 }
 
@@ -84,8 +83,7 @@ namespace detail {
 
 CostTable::CostTable(const TourProblem& problem, int threads, std::size_t max_entries)
     : cost_(&problem.cost) {
-  if (const std::string why = problem.validate(); !why.empty())
-    throw Error("tour problem: " + why);
+  if (const std::string why = problem.validate(); !why.empty()) throw Error("tour problem: " + why);
   configs_.push_back(&problem.home);
   offset_.push_back(1);
   for (const auto& cluster : problem.targets) {
@@ -146,8 +144,8 @@ Tour make_tour(const TourProblem& problem, std::vector<std::size_t> order,
   const std::size_t n = problem.targets.size();
   if (order.size() != n || configuration.size() != n)
     throw Error("tour: " + std::to_string(order.size()) + " stops and " +
-                std::to_string(configuration.size()) + " configurations for " +
-                std::to_string(n) + " targets");
+                std::to_string(configuration.size()) + " configurations for " + std::to_string(n) +
+                " targets");
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t t : order) {
     if (t >= n || seen[t]) throw Error("tour: the order is not a permutation of the targets");
@@ -176,7 +174,8 @@ Tour optimize_configurations(const TourProblem& problem, std::vector<std::size_t
   if (order.size() != costs.num_targets())
     throw Error("tour: the order is not a permutation of the targets");
   for (std::size_t t : order)
-    if (t >= costs.num_targets()) throw Error("tour: the order is not a permutation of the targets");
+    if (t >= costs.num_targets())
+      throw Error("tour: the order is not a permutation of the targets");
   std::vector<std::size_t> per_position;
   (void)detail::layered_shortest_path(costs, order, per_position);
   std::vector<std::size_t> configuration(order.size(), 0);

@@ -63,8 +63,7 @@ class Search {
                                    Rng& rng) {
     if (path.empty()) {
       const std::size_t cl = uniform_index(rng, n_ + 1);
-      const std::size_t node =
-          cl == n_ ? 0 : costs_.node(cl, uniform_index(rng, costs_.size(cl)));
+      const std::size_t node = cl == n_ ? 0 : costs_.node(cl, uniform_index(rng, costs_.size(cl)));
       path.push_back(node);
       in[cl] = 1;
     }
@@ -243,18 +242,15 @@ class Search {
 }  // namespace
 
 TourResult vns_tour(const TourProblem& problem, const TourOptions& options) {
-  if (const std::string why = options.validate(); !why.empty())
-    throw Error("tour options: " + why);
+  if (const std::string why = options.validate(); !why.empty()) throw Error("tour options: " + why);
   const auto start = Clock::now();
   const detail::CostTable costs(problem, options.threads);
   const std::size_t n = costs.num_targets();
   TourResult result;
-  const auto seconds = [&] {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-  };
+  const auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   if (n <= 1) {
-    result.tour = optimize_configurations(problem, n == 0 ? std::vector<std::size_t>{}
-                                                          : std::vector<std::size_t>{0});
+    result.tour = optimize_configurations(
+        problem, n == 0 ? std::vector<std::size_t>{} : std::vector<std::size_t>{0});
     result.stop = TourStop::kTrivial;
     result.seconds = seconds();
     return result;

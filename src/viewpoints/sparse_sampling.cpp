@@ -152,7 +152,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   const auto t0 = std::chrono::steady_clock::now();
   RefinementStats st;
   const std::size_t m = candidates.visibility.num_points();
-  std::vector<std::uint8_t> covered(m, 0);
+  std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1);
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;
@@ -170,23 +170,33 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     }
     if (best_j == a.num_views()) break;  // nothing adds coverage
     ++st.steps;
+    // Perturbations are simulated against the still-uncovered points only (their gain is all the
+    // step needs); the winner of a round is then simulated fully and becomes a candidate.
+    for (std::size_t i = 0; i < m; ++i) uncovered[i] = covered[i] ? 0 : 1;
+    SimulationOptions masked = sim_options;
+    masked.point_mask = uncovered;
     std::size_t chosen = best_j;
     std::size_t chosen_gain = best;
+    Pose chosen_pose = candidates.views[best_j];
     RefinementOptions round = options;
     for (int r = 0; r <= options.climb_rounds; ++r) {
-      const auto perturbed = refinement_perturbations(candidates.views[chosen], scanner, round);
-      SimulationResult sim = simulate_views(scene, scanner, perturbed, sim_options);
+      const auto perturbed = refinement_perturbations(chosen_pose, scanner, round);
+      SimulationResult sim = simulate_views(scene, scanner, perturbed, masked);
       st.views_simulated += perturbed.size();
       st.rays_cast += sim.rays_cast;
-      const std::size_t first = candidates.visibility.num_views();
-      const std::size_t before = chosen;
+      std::size_t winner = perturbed.size();
       for (std::size_t v = 0; v < perturbed.size(); ++v) {
-        const std::size_t g = gain_of(sim.visibility.column(v));
-        if (g > chosen_gain) chosen_gain = g, chosen = first + v;
+        const std::size_t g = sim.visibility.column(v).size();
+        if (g > chosen_gain) chosen_gain = g, winner = v;
       }
-      candidates.views.insert(candidates.views.end(), perturbed.begin(), perturbed.end());
-      candidates.visibility.append_columns(sim.visibility);
-      if (chosen == before) break;  // a local optimum at this scale
+      if (winner == perturbed.size()) break;  // a local optimum at this scale
+      chosen_pose = perturbed[winner];
+      SimulationResult full = simulate_views(scene, scanner, std::vector<Pose>{chosen_pose}, sim_options);
+      st.rays_cast += full.rays_cast;
+      ++st.views_simulated;
+      chosen = candidates.views.size();
+      candidates.views.push_back(chosen_pose);
+      candidates.visibility.append_columns(full.visibility);
       round.shift *= options.climb_scale;
       round.depth_shift *= options.climb_scale;
       round.tilt_deg *= options.climb_scale;

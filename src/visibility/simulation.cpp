@@ -239,8 +239,9 @@ struct ViewStats {
 class ViewSimulator {
  public:
   ViewSimulator(const SimulationScene::Impl& scene, const ScannerModel& scanner,
-                const MeasurementSpec& spec)
-      : scene_(scene), scanner_(scanner), spec_(spec), sphere_(required_sphere(scanner)) {}
+                const MeasurementSpec& spec, std::span<const std::uint8_t> mask)
+      : scene_(scene), scanner_(scanner), spec_(spec), mask_(mask),
+        sphere_(required_sphere(scanner)) {}
 
   void run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
            ViewStats& stats) const {
@@ -260,6 +261,7 @@ class ViewSimulator {
     buf.alive.clear();
     buf.pass.clear();
     for (const std::uint32_t i : buf.candidates) {
+      if (!mask_.empty() && !mask_[scene_.original[i]]) continue;
       const Vec3& p = scene_.positions[i];
       const Vec3& n = scene_.normals[i];
       if (proj) {
@@ -363,6 +365,7 @@ class ViewSimulator {
   const SimulationScene::Impl& scene_;
   const ScannerModel& scanner_;
   const MeasurementSpec& spec_;
+  std::span<const std::uint8_t> mask_;
   Sphere sphere_;
 };
 
@@ -393,7 +396,11 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
 
   const SimulationScene::Impl& impl = scene.impl();
   const std::size_t m = impl.positions.size();
-  const ViewSimulator sim(impl, scanner, options.spec);
+  if (!options.point_mask.empty() && options.point_mask.size() != scene.points().size()) {
+    throw Error("simulation: point_mask has " + std::to_string(options.point_mask.size()) +
+                " entries for " + std::to_string(scene.points().size()) + " points");
+  }
+  const ViewSimulator sim(impl, scanner, options.spec, options.point_mask);
   std::vector<std::vector<std::uint32_t>> columns(views.size());
   std::vector<ViewStats> stats(views.size());
   tbb::enumerable_thread_specific<Buffers> buffers([m] {

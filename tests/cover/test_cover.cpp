@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "sightline/core/error.hpp"
@@ -111,8 +111,8 @@ TEST(GreedySetCover, MatchesNaiveGreedy) {
     std::vector<std::size_t> prefix;
     for (std::size_t k = 0; k < got.views.size(); ++k) {
       prefix.push_back(got.views[k]);
-      EXPECT_DOUBLE_EQ(got.curve[k], static_cast<double>(covered_by(a, prefix)) /
-                                         static_cast<double>(points));
+      EXPECT_DOUBLE_EQ(got.curve[k],
+                       static_cast<double>(covered_by(a, prefix)) / static_cast<double>(points));
     }
     EXPECT_EQ(got.covered_points, covered_by(a, got.views));
     // max_views truncates the same sequence.
@@ -227,8 +227,8 @@ TEST(SetCover, ExactAndVnsAgainstBruteForce) {
   EXPECT_GE(infeasible, 1);
   EXPECT_GE(min_views_seen, 4);  // and instances that are not trivially small
   EXPECT_GE(vns_optimal * 10, feasible * 9) << vns_optimal << " of " << feasible;
-  std::printf("feasible %d infeasible %d vns optimal %d largest optimum %d\n", feasible,
-              infeasible, vns_optimal, min_views_seen);
+  std::printf("feasible %d infeasible %d vns optimal %d largest optimum %d\n", feasible, infeasible,
+              vns_optimal, min_views_seen);
 }
 
 TEST(SetCover, MergesIdenticalRows) {

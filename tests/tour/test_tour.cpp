@@ -118,13 +118,13 @@ TEST(MoveCost, AxisAndPoseTimes) {
 
   const auto pose = pose_time_cost(0.5, M_PI / 4);
   const Eigen::VectorXd a = pose_vector(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
-  const Eigen::VectorXd b = pose_vector(Eigen::Vector3d(0.6, 0.8, 0.0),  // 1 m: 2 s
-                                        Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4,
-                                                                             Eigen::Vector3d::UnitZ())));
+  const Eigen::VectorXd b =
+      pose_vector(Eigen::Vector3d(0.6, 0.8, 0.0),  // 1 m: 2 s
+                  Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ())));
   EXPECT_NEAR(pose(a, b), 2.0, 1e-12);  // rotation 45 deg at 45 deg/s = 1 s < 2 s
-  const Eigen::VectorXd c = pose_vector(Eigen::Vector3d::Zero(),
-                                        Eigen::Quaterniond(Eigen::AngleAxisd(
-                                            3.0, Eigen::Vector3d(1, 1, 0).normalized())));
+  const Eigen::VectorXd c = pose_vector(
+      Eigen::Vector3d::Zero(),
+      Eigen::Quaterniond(Eigen::AngleAxisd(3.0, Eigen::Vector3d(1, 1, 0).normalized())));
   EXPECT_NEAR(pose(a, c), 3.0 / (M_PI / 4), 1e-9);
   Eigen::VectorXd c_neg = c;  // -q is the same rotation
   c_neg.tail<4>() *= -1.0;
@@ -167,7 +167,7 @@ TEST(Tour, VnsReachesHeldKarpOptimum) {
   int optimal = 0;
   const int count = 100;
   for (int s = 0; s < count; ++s) {
-    const std::size_t n = 2 + static_cast<std::size_t>(s) % 9;  // 2..10 targets
+    const std::size_t n = 2 + static_cast<std::size_t>(s) % 9;            // 2..10 targets
     const std::size_t configs = 1 + static_cast<std::size_t>(s * 7) % 8;  // 1..8
     const auto in = random_instance(n, configs, derive_seed(3, static_cast<std::uint64_t>(s)));
     const Tour hk = held_karp_tour(in.problem);
@@ -208,7 +208,8 @@ TEST(Tour, NearestNeighbourIsValidAndNotBelowOptimum) {
     // Its first move is the cheapest move out of home.
     double first = std::numeric_limits<double>::infinity();
     for (const auto& cluster : in.problem.targets)
-      for (const auto& q : cluster) first = std::min(first, move_time(in.problem.home, q, in.omega));
+      for (const auto& q : cluster)
+        first = std::min(first, move_time(in.problem.home, q, in.omega));
     EXPECT_NEAR(nn.leg_costs.front(), first, 1e-12);
   }
 }
@@ -244,8 +245,8 @@ TEST(Tour, TaskSpacePoseTargets) {
     const double a = 2 * M_PI * i / 8;
     std::vector<Eigen::VectorXd> cluster;
     cluster.push_back(pose_vector(Eigen::Vector3d(5, 5, 5), Eigen::Quaterniond::Identity()));
-    cluster.push_back(pose_vector(Eigen::Vector3d(std::cos(a), std::sin(a), 0),
-                                  Eigen::Quaterniond::Identity()));
+    cluster.push_back(
+        pose_vector(Eigen::Vector3d(std::cos(a), std::sin(a), 0), Eigen::Quaterniond::Identity()));
     p.targets.push_back(cluster);
   }
   // Shuffle the targets' indices so the optimum is not the index order.

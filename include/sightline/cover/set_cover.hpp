@@ -24,10 +24,10 @@ namespace sightline {
 // Plain greedy (Algorithm 3)
 
 struct GreedyCoverResult {
-  std::vector<std::size_t> views;    ///< selected columns, in selection order
-  std::vector<std::size_t> gains;    ///< new points covered by each selected view
-  std::vector<double> curve;         ///< coverage fraction after 1..views.size() views
-  std::size_t covered_points = 0;    ///< points covered by all selected views
+  std::vector<std::size_t> views;  ///< selected columns, in selection order
+  std::vector<std::size_t> gains;  ///< new points covered by each selected view
+  std::vector<double> curve;       ///< coverage fraction after 1..views.size() views
+  std::size_t covered_points = 0;  ///< points covered by all selected views
 };
 
 /// Repeatedly selects the column covering the most still-uncovered points (ties: lowest column
@@ -53,18 +53,18 @@ struct CoverageEvaluation {
 // Randomized greedy VNS (Algorithms 6 and 7)
 
 struct SetCoverOptions {
-  double coverage_target = 0.9;      ///< eta_vis, fraction of points to cover, in (0, 1]
-  double time_limit = 10.0;          ///< t_max, seconds per instance; 0 = no time limit
-  std::size_t max_no_improve = 1000; ///< l_max, non-improving rounds before stopping; 0 = no limit
-  std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
-  int discard = 2;                   ///< g, elements discarded per round (>= 1)
-  int max_discard = 0;    ///< if > discard, the discard size grows by one per non-improving
-                          ///< round up to this, then cycles back to `discard`; 0 = fixed at
-                          ///< `discard`, as in the paper
-  int candidates = 4;     ///< k, the insertion picks uniformly among the k best columns (>= 1)
-  int instances = 4;      ///< independent runs with seeds derive_seed(seed, i); best kept
+  double coverage_target = 0.9;       ///< eta_vis, fraction of points to cover, in (0, 1]
+  double time_limit = 10.0;           ///< t_max, seconds per instance; 0 = no time limit
+  std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = no limit
+  std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
+  int discard = 2;                    ///< g, elements discarded per round (>= 1)
+  int max_discard = 0;  ///< if > discard, the discard size grows by one per non-improving
+                        ///< round up to this, then cycles back to `discard`; 0 = fixed at
+                        ///< `discard`, as in the paper
+  int candidates = 4;   ///< k, the insertion picks uniformly among the k best columns (>= 1)
+  int instances = 4;    ///< independent runs with seeds derive_seed(seed, i); best kept
   std::uint64_t seed = 0;
-  int threads = 0;        ///< threads for the instances (0 = all); never changes the result
+  int threads = 0;  ///< threads for the instances (0 = all); never changes the result
 
   /// Empty if the options are usable, otherwise the problem in words.
   [[nodiscard]] std::string validate() const;
@@ -82,9 +82,9 @@ enum class CoverStop {
 struct SetCoverResult {
   std::vector<std::size_t> views;  ///< selected columns, in insertion order
   std::size_t covered_points = 0;
-  double coverage = 0.0;           ///< covered fraction of all points
-  double best_achievable = 0.0;    ///< fraction covered by all columns together
-  std::size_t required = 0;        ///< points the target asks for
+  double coverage = 0.0;                       ///< covered fraction of all points
+  double best_achievable = 0.0;                ///< fraction covered by all columns together
+  std::size_t required = 0;                    ///< points the target asks for
   CoverStop stop = CoverStop::kNoImprovement;  ///< why the best instance stopped
   int best_instance = 0;
   std::size_t iterations = 0;        ///< VNS rounds of the best instance
@@ -115,10 +115,10 @@ struct ExactCoverOptions {
 };
 
 enum class ExactCoverStatus {
-  kOptimal,      ///< proved optimal
-  kTimeLimit,    ///< stopped on time with a solution; lower_bound is CBC's best bound
-  kNoSolution,   ///< stopped (time / numerics) before any solution was found
-  kInfeasible,   ///< the target exceeds what all columns together cover
+  kOptimal,     ///< proved optimal
+  kTimeLimit,   ///< stopped on time with a solution; lower_bound is CBC's best bound
+  kNoSolution,  ///< stopped (time / numerics) before any solution was found
+  kInfeasible,  ///< the target exceeds what all columns together cover
 };
 [[nodiscard]] const char* to_string(ExactCoverStatus status);
 
@@ -127,9 +127,9 @@ struct ExactCoverResult {
   std::vector<std::size_t> views;  ///< best solution's columns, ascending
   std::size_t covered_points = 0;
   double coverage = 0.0;
-  std::size_t lower_bound = 0;     ///< proved lower bound on the number of views
-  std::size_t merged_rows = 0;     ///< rows of the program after merging identical points
-  std::size_t variables = 0;       ///< binary variables of the program
+  std::size_t lower_bound = 0;  ///< proved lower bound on the number of views
+  std::size_t merged_rows = 0;  ///< rows of the program after merging identical points
+  std::size_t variables = 0;    ///< binary variables of the program
   double seconds = 0.0;
 };
 

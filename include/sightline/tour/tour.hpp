@@ -77,21 +77,21 @@ struct Tour {
 [[nodiscard]] Tour held_karp_tour(const TourProblem& problem, std::size_t max_targets = 14);
 
 struct TourOptions {
-  double time_limit = 10.0;          ///< t_max, seconds per instance; 0 = no time limit
-  std::size_t max_no_improve = 1000; ///< l_max, non-improving rounds before stopping; 0 = none
-  std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
-  int gap = 2;          ///< g, contiguous elements erased per round (>= 1)
-  int max_gap = 0;      ///< the gap grows by one per non-improving round up to this, then cycles
-                        ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
-                        ///< paper)
-  int candidates = 4;   ///< k, the insertion picks uniformly among the k cheapest successors
-  int instances = 4;    ///< independent runs with seeds derive_seed(seed, i); best kept
+  double time_limit = 10.0;           ///< t_max, seconds per instance; 0 = no time limit
+  std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = none
+  std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
+  int gap = 2;                        ///< g, contiguous elements erased per round (>= 1)
+  int max_gap = 0;     ///< the gap grows by one per non-improving round up to this, then cycles
+                       ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
+                       ///< paper)
+  int candidates = 4;  ///< k, the insertion picks uniformly among the k cheapest successors
+  int instances = 4;   ///< independent runs with seeds derive_seed(seed, i); best kept
   bool local_search = true;  ///< improve every candidate by relocating single targets (with
                              ///< their best configuration at the new place) while it pays
   bool optimize_configurations = true;  ///< re-choose configurations of every candidate by the
                                         ///< layered shortest path (exact for its order)
   std::uint64_t seed = 0;
-  int threads = 0;      ///< threads for the instances (0 = all); never changes the result
+  int threads = 0;  ///< threads for the instances (0 = all); never changes the result
 
   [[nodiscard]] std::string validate() const;
 };

@@ -50,13 +50,13 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
 
 struct RefinementOptions {
   int steps = 20;           ///< greedy views refined (0 = off)
-  double shift = 0.040;     ///< m, shifts along the image x and y axes (+-)
-  double depth_shift = 0.0; ///< m, shifts along the optical axis (+-); 0 = none
+  double shift = 0.080;     ///< m, shifts along the image x and y axes (+-)
+  double depth_shift = 0.060;  ///< m, shifts along the optical axis (+-); 0 = none
   std::vector<double> rolls_deg = {30, -30, 60, -60, 90};  ///< rolls about the optical axis
-  double tilt_deg = 6.0;    ///< tilts about the image axes through the middle of the DOF (+-)
+  double tilt_deg = 15.0;   ///< tilts about the image axes through the middle of the DOF (+-)
   /// Hill climbing per step: after a perturbation wins, perturb the winner again, with every
   /// perturbation scaled by `climb_scale`, up to this many further rounds (0 = one round only).
-  int climb_rounds = 0;
+  int climb_rounds = 6;
   double climb_scale = 0.5;
   int threads = 0;
   [[nodiscard]] std::string validate() const;

@@ -16,6 +16,9 @@ namespace sightline {
 struct SimulationOptions {
   MeasurementSpec spec;
   int threads = 0;  ///< 0 = all; results do not depend on it
+  /// Optional: only points i with point_mask[i] != 0 are simulated (the others are never in a
+  /// column and cast no ray); empty = all points. Size must equal the number of points.
+  std::span<const std::uint8_t> point_mask;
   [[nodiscard]] std::string validate() const { return spec.validate(); }
 };
 
