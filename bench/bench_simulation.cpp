@@ -50,17 +50,24 @@ int main(int argc, char** argv) {
                                       6.283185307 * uniform01(rng));
     if (simulate_views(scene, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0) views.push_back(v);
   }
-  std::vector<double> per_view_ms;
   std::size_t rays = 0;
-  for (int rep = 0; rep < 3; ++rep) {
-    for (const Pose& v : views) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const SimulationResult r = simulate_views(scene, scanner, std::vector<Pose>{v}, sim);
-      per_view_ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      if (rep == 0) rays += r.rays_cast;
+  auto per_view = [&](int threads) {
+    SimulationOptions o;
+    o.threads = threads;
+    std::vector<double> ms;
+    rays = 0;
+    for (int rep = 0; rep < 3; ++rep) {
+      for (const Pose& v : views) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const SimulationResult r = simulate_views(scene, scanner, std::vector<Pose>{v}, o);
+        ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        if (rep == 0) rays += r.rays_cast;
+      }
     }
-  }
+    return median(ms);
+  };
+  const double one_view_1 = per_view(1), one_view_2 = per_view(2);
   auto batch = [&](int threads) {
     SimulationOptions o;
     o.threads = threads;
@@ -71,10 +78,11 @@ int main(int argc, char** argv) {
   const double b1 = batch(1), b2 = batch(2);
   std::printf(
       "{\"mesh\": \"%s\", \"points\": %zu, \"triangles\": %zu, \"views\": %zu,\n"
-      " \"per_view_ms_median_1thread\": %.4f, \"rays_per_view_mean\": %.1f,\n"
+      " \"per_view_ms_median_1thread\": %.4f, \"per_view_ms_median_2threads\": %.4f,\n"
+      " \"rays_per_view_mean\": %.1f,\n"
       " \"batch100_seconds_1thread\": %.4f, \"batch100_seconds_2threads\": %.4f,\n"
       " \"rays_per_second_1thread\": %.4g, \"rays_per_second_2threads\": %.4g}\n",
-      path.c_str(), pts.size(), loaded.mesh.num_triangles(), views.size(), median(per_view_ms),
+      path.c_str(), pts.size(), loaded.mesh.num_triangles(), views.size(), one_view_1, one_view_2,
       double(rays) / views.size(), b1, b2, double(rays) / b1, double(rays) / b2);
   return 0;
 }

@@ -74,6 +74,7 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
     if (options.refinement.steps > 0 && plan.candidates.views.size() > 0) {
       RefinementOptions ro = options.refinement;
       ro.threads = options.threads;
+      ro.seed = options.seed;
       plan.refinement_stats = refine_greedy(scene, scanner, options.spec, plan.candidates, ro);
       plan.rays_cast += plan.refinement_stats.rays_cast;
       plan.timings.refinement = plan.refinement_stats.seconds;

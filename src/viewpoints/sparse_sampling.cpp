@@ -6,6 +6,7 @@
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
+#include "sightline/core/random.hpp"
 #include "sightline/core/units.hpp"
 
 namespace sightline {
@@ -111,6 +112,7 @@ std::string RefinementOptions::validate() const {
   if (!(shift >= 0) || !std::isfinite(shift)) return "refinement shift must be >= 0";
   if (!(depth_shift >= 0) || !std::isfinite(depth_shift)) return "refinement depth shift must be >= 0";
   if (climb_rounds < 0) return "climb rounds must be >= 0";
+  if (!(sample_fraction > 0 && sample_fraction <= 1)) return "sample fraction must be in (0, 1]";
   if (!(climb_scale > 0 && climb_scale <= 1)) return "climb scale must be in (0, 1]";
   if (!(tilt_deg >= 0) || !std::isfinite(tilt_deg)) return "refinement tilt must be >= 0";
   return {};
@@ -152,7 +154,11 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   const auto t0 = std::chrono::steady_clock::now();
   RefinementStats st;
   const std::size_t m = candidates.visibility.num_points();
-  std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1);
+  std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1), scored(m, 1);
+  if (options.sample_fraction < 1) {
+    const auto threshold = static_cast<std::uint64_t>(options.sample_fraction * 18446744073709551615.0);
+    for (std::size_t i = 0; i < m; ++i) scored[i] = derive_seed(options.seed, i) <= threshold;
+  }
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;
@@ -172,11 +178,12 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     ++st.steps;
     // Perturbations are simulated against the still-uncovered points only (their gain is all the
     // step needs); the winner of a round is then simulated fully and becomes a candidate.
-    for (std::size_t i = 0; i < m; ++i) uncovered[i] = covered[i] ? 0 : 1;
+    for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
     SimulationOptions masked = sim_options;
     masked.point_mask = uncovered;
     std::size_t chosen = best_j;
-    std::size_t chosen_gain = best;
+    std::size_t chosen_gain = 0;  // gain on the scored points, comparable with the perturbations'
+    for (std::uint32_t r : a.column(best_j)) chosen_gain += uncovered[r];
     Pose chosen_pose = candidates.views[best_j];
     RefinementOptions round = options;
     for (int r = 0; r <= options.climb_rounds; ++r) {

@@ -357,8 +357,20 @@ class ViewSimulator {
     buf.hidden.resize(n);
     if (n == 0) return;
     for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
-    scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
-                            std::span<std::uint8_t>(buf.hidden.data(), n));
+    constexpr std::size_t kChunk = 1024;
+    if (inner_threads_ > 1 && n > 2 * kChunk) {
+      // A single view: split its rays over the threads (each ray's answer is independent).
+      parallel_for((n + kChunk - 1) / kChunk, inner_threads_, [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+          const std::size_t lo = c * kChunk, len = std::min(kChunk, n - lo);
+          scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, len),
+                                  std::span<std::uint8_t>(buf.hidden.data() + lo, len));
+        }
+      });
+    } else {
+      scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
+                              std::span<std::uint8_t>(buf.hidden.data(), n));
+    }
     stats.rays += n;
   }
 
@@ -367,6 +379,9 @@ class ViewSimulator {
   const MeasurementSpec& spec_;
   std::span<const std::uint8_t> mask_;
   Sphere sphere_;
+
+ public:
+  int inner_threads_ = 1;  ///< > 1: parallelise the rays of one view (used for a single view)
 };
 
 std::string fmt_mm(double m) {
@@ -400,7 +415,8 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
     throw Error("simulation: point_mask has " + std::to_string(options.point_mask.size()) +
                 " entries for " + std::to_string(scene.points().size()) + " points");
   }
-  const ViewSimulator sim(impl, scanner, options.spec, options.point_mask);
+  ViewSimulator sim(impl, scanner, options.spec, options.point_mask);
+  if (views.size() == 1) sim.inner_threads_ = resolve_threads(options.threads);
   std::vector<std::vector<std::uint32_t>> columns(views.size());
   std::vector<ViewStats> stats(views.size());
   tbb::enumerable_thread_specific<Buffers> buffers([m] {

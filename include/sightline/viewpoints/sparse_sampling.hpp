@@ -58,6 +58,10 @@ struct RefinementOptions {
   /// perturbation scaled by `climb_scale`, up to this many further rounds (0 = one round only).
   int climb_rounds = 6;
   double climb_scale = 0.5;
+  /// Perturbations are scored on this seeded random fraction of the uncovered points (the
+  /// winner is then simulated on all points); 1 = score on all uncovered points.
+  double sample_fraction = 0.25;
+  std::uint64_t seed = 1;
   int threads = 0;
   [[nodiscard]] std::string validate() const;
 };
