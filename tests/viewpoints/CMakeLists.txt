@@ -1,2 +1,3 @@
-sightline_add_test(test_viewpoints SOURCES test_sparse_visibility.cpp
-                   DEPS sightline_viewpoints sightline_mesh sightline_sampling sightline_raycast)
+sightline_add_test(test_viewpoints SOURCES test_sparse_visibility.cpp test_refinement.cpp
+                   DEPS sightline_viewpoints sightline_cover sightline_mesh sightline_sampling
+                        sightline_raycast)

@@ -1,0 +1,90 @@
+// Joint-space path planning between two robot configurations (SPEC section 14).
+//
+// The planner sees the robot only through a seam: a box of joint values (JointSpace) and a
+// StateValidity callback (e.g. CollisionWorld: the whole chain at q is collision-free). OMPL
+// (RRT-Connect) lives behind this header in one translation unit; no OMPL type appears here.
+//
+// Resolution: a segment a->b is "valid at resolution r" when every state a + (b - a) i / n,
+// i = 0..n, with n = max(1, ceil(max_j |b_j - a_j| / r)), is valid (the longest axis step between
+// checked states is at most r). OMPL is configured with the same bound in its own terms (see
+// docs/motion.md) and the final path is re-checked with validate_path before it is returned.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sightline::motion {
+
+/// The box of joint values the planner may use, and each axis' maximum speed.
+struct JointSpace {
+  std::vector<double> lower;      // rad (or m for a linear axis), one per axis
+  std::vector<double> upper;      // same unit, lower[i] <= upper[i]
+  std::vector<double> max_speed;  // unit/s, > 0 (used by the timing model, not by the planner)
+
+  [[nodiscard]] std::size_t dimension() const { return lower.size(); }
+  /// The problem in words, empty if fine (same sizes, at least one axis, finite, lower <= upper,
+  /// speeds > 0).
+  [[nodiscard]] std::string validate() const;
+  /// lower[i] <= q[i] <= upper[i] for every axis and q has the right size.
+  [[nodiscard]] bool contains(std::span<const double> q) const;
+};
+
+/// True when the configuration q (size = JointSpace::dimension()) is valid (collision-free). It
+/// must be callable concurrently only if the caller plans concurrently.
+using StateValidity = std::function<bool(std::span<const double>)>;
+
+struct PathPlannerOptions {
+  double resolution = 0.01;  // rad: longest axis step between checked states along a segment, > 0
+  // s: wall-clock budget of the RRT-Connect search, > 0; simplification then gets what is left
+  // of it (at least 5 % of it, so a call may overrun the budget by that much)
+  double time_limit = 5.0;
+  bool simplify = true;    // shortcut / smooth the RRT-Connect path (OMPL's PathSimplifier)
+  std::uint64_t seed = 1;  // seeds the planner's sampler (see docs/motion.md: determinism)
+
+  /// The problem in words, empty if fine.
+  [[nodiscard]] std::string validate() const;
+};
+
+struct JointPath {
+  std::vector<std::vector<double>> waypoints;  // start, ..., goal when solved; empty otherwise
+  bool solved = false;
+  std::string failure;             // why not solved, in words (empty when solved)
+  bool straight_line = false;      // solved by the straight segment start->goal, without OMPL
+  double planning_seconds = 0.0;   // wall clock of the whole call
+  std::size_t states_checked = 0;  // calls of the validity callback made by this call
+};
+
+/// A valid path from start to goal: the straight segment if it is valid at options.resolution,
+/// else RRT-Connect (OMPL) within options.time_limit, then simplified. Never hangs: an impossible
+/// query (start or goal invalid or out of bounds, goal unreachable) returns solved = false with a
+/// reason. Throws sightline::Error on malformed input (invalid space or options, wrong sizes).
+[[nodiscard]] JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity,
+                                        std::span<const double> start, std::span<const double> goal,
+                                        const PathPlannerOptions& options = {});
+
+/// Result of the independent re-check of a path.
+struct PathValidation {
+  bool valid = false;
+  std::size_t first_invalid_segment = 0;  // index i of the failing segment waypoints[i]->[i+1]
+  std::string problem;                    // in words, empty when valid
+  std::size_t states_checked = 0;
+};
+
+/// Re-checks every waypoint (size, bounds, validity) and every segment by dense interpolation at
+/// `resolution` (definition at the top of this header). Independent of OMPL: the tests' oracle.
+/// A path of one waypoint is valid if that state is; an empty path is not valid.
+[[nodiscard]] PathValidation validate_path(const JointSpace& space, const StateValidity& validity,
+                                           const std::vector<std::vector<double>>& waypoints,
+                                           double resolution);
+
+/// Checks the segment a->b at `resolution` (endpoints included); adds the number of callback
+/// calls to *states_checked when given. Stops at the first invalid state.
+[[nodiscard]] bool segment_valid(const StateValidity& validity, std::span<const double> a,
+                                 std::span<const double> b, double resolution,
+                                 std::size_t* states_checked = nullptr);
+
+}  // namespace sightline::motion

@@ -1,0 +1,1 @@
+sightline_add_test(test_robot_programs SOURCES test_robot_programs.cpp DEPS sightline_io)

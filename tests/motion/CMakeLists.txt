@@ -1,0 +1,2 @@
+sightline_add_test(test_path_planner SOURCES test_path_planner.cpp DEPS sightline_motion)
+sightline_add_test(test_cycle_time SOURCES test_cycle_time.cpp DEPS sightline_motion)

@@ -1,0 +1,102 @@
+// Greedy refinement (SPEC 16 lever): the perturbation set is what it says, and refining never
+// lowers the greedy curve's first value; the masked simulation it relies on equals the full
+// simulation restricted to the mask.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "sightline/core/error.hpp"
+#include "sightline/cover/set_cover.hpp"
+#include "sightline/mesh/shapes.hpp"
+#include "sightline/raycast/ray_caster.hpp"
+#include "sightline/viewpoints/sparse_sampling.hpp"
+
+using namespace sightline;
+
+TEST(Refinement, PerturbationsAreShiftsRollsAndTiltsOfTheView) {
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  const Pose view = pose_looking_along(Vec3(0.1, 0.2, 0.5), Vec3(0.2, -0.1, -1).normalized(), 0.3);
+  RefinementOptions o;  // shift 80 mm, depth 60 mm, rolls 30/-30/60/-60/90, tilt 15 deg
+  const auto p = refinement_perturbations(view, scanner, o);
+  ASSERT_EQ(p.size(), 4u + 2u + 5u + 4u);
+  const Vec3 x = view.rotation().col(0), y = view.rotation().col(1), z = view.z_axis();
+  // Shifts along image x, -x, y, -y by 80 mm, same orientation.
+  const Vec3 expected_shift[4] = {0.08 * x, -0.08 * x, 0.08 * y, -0.08 * y};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_LT((p[k].position - view.position - expected_shift[k]).norm(), 1e-12);
+    EXPECT_LT(p[k].orientation.angularDistance(view.orientation), 1e-12);
+  }
+  // Depth shifts along the optical axis.
+  EXPECT_LT((p[4].position - view.position - 0.06 * z).norm(), 1e-12);
+  EXPECT_LT((p[5].position - view.position + 0.06 * z).norm(), 1e-12);
+  // Rolls: same position and optical axis, rotated by the roll angle.
+  const double rolls[5] = {30, -30, 60, -60, 90};
+  for (int k = 0; k < 5; ++k) {
+    const Pose& r = p[6 + k];
+    EXPECT_LT((r.position - view.position).norm(), 1e-12);
+    EXPECT_LT((r.z_axis() - z).norm(), 1e-12);
+    EXPECT_NEAR(r.orientation.angularDistance(view.orientation), std::abs(rolls[k]) * M_PI / 180, 1e-9);
+  }
+  // Tilts: the middle of the depth of field stays put, the axis turns by 15 deg.
+  const Vec3 mid = view.apply(Vec3(0, 0, 0.355));
+  for (int k = 11; k < 15; ++k) {
+    EXPECT_LT((p[k].apply(Vec3(0, 0, 0.355)) - mid).norm(), 1e-12);
+    EXPECT_NEAR(std::acos(std::clamp(p[k].z_axis().dot(z), -1.0, 1.0)), 15 * M_PI / 180, 1e-9);
+  }
+}
+
+TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
+  const TriangleMesh cup = shapes::cup(0.06, 0.12, 0.004, 32);
+  SamplingOptions so;
+  so.delta_max = 0.003;
+  const SurfacePoints pts = sample_surface(cup, so).points;
+  const auto caster = make_embree_caster(cup);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  std::vector<Pose> views = {pose_looking_along(Vec3(0, 0, 0.475), Vec3(0, 0, -1)),
+                             pose_looking_along(Vec3(0.3, 0, 0.25), Vec3(-1, 0, -0.5).normalized())};
+  std::vector<std::uint8_t> mask(pts.size());
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (i % 3) == 0;
+  SimulationOptions full, masked;
+  masked.point_mask = mask;
+  const auto a = simulate_views(scene, scanner, views, full);
+  const auto b = simulate_views(scene, scanner, views, masked);
+  for (std::size_t j = 0; j < views.size(); ++j) {
+    std::vector<std::uint32_t> expected;
+    for (auto r : a.visibility.column(j))
+      if (mask[r]) expected.push_back(r);
+    const auto col = b.visibility.column(j);
+    EXPECT_EQ(std::vector<std::uint32_t>(col.begin(), col.end()), expected);
+    EXPECT_GT(expected.size(), 0u);
+  }
+  EXPECT_LT(b.rays_cast, a.rays_cast);
+  std::vector<std::uint8_t> wrong(pts.size() + 1, 1);
+  masked.point_mask = wrong;
+  EXPECT_THROW(simulate_views(scene, scanner, views, masked), Error);
+}
+
+TEST(Refinement, NeverLowersTheBestSingleViewAndOnlyAddsColumns) {
+  const TriangleMesh part = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
+  SamplingOptions so;
+  so.delta_max = 0.003;
+  const SurfacePoints pts = sample_surface(part, so).points;
+  const auto caster = make_embree_caster(part);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  SparseSamplingOptions sso;
+  SparseSamplingResult r = sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, sso);
+  ViewCandidates c = r.candidates;
+  const auto before = evaluate_greedy(c.visibility, 20);
+  RefinementOptions ro;
+  const RefinementStats st = refine_greedy(scene, scanner, MeasurementSpec{}, c, ro);
+  const auto after = evaluate_greedy(c.visibility, 20);
+  EXPECT_GE(after.curve[0], before.curve[0]);
+  EXPECT_GE(c.views.size(), r.candidates.views.size());
+  EXPECT_EQ(c.views.size(), c.visibility.num_views());
+  for (std::size_t j = 0; j < r.candidates.views.size(); ++j) {
+    const auto x = c.visibility.column(j), y = r.candidates.visibility.column(j);
+    ASSERT_TRUE(std::equal(x.begin(), x.end(), y.begin(), y.end()));
+  }
+  EXPECT_GT(st.steps, 0);
+  EXPECT_EQ(c.visibility.validate(), "");
+}
