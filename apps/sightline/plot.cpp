@@ -98,7 +98,7 @@ void write_curves_png(const std::string& path, const BenchTable& table,
   cv.text(left, 15, "Mean coverage C_k over all models and runs", 2);
   const std::array<std::array<std::uint8_t, 3>, 6> colours = {
       {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {255, 127, 14}, {148, 103, 189}, {0, 0, 0}}};
-  for (std::size_t m = 0; m < curves.size(); ++m) {
+  for (std::size_t m = curves.size(); m-- > 0;) {  // the first method drawn last, on top
     const auto& c = curves[m].second;
     const auto col = colours[m % colours.size()];
     for (std::size_t k = 1; k < c.size(); ++k) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
@@ -23,7 +24,9 @@ struct CliRun {
 
 CliRun run(const std::string& args) {
   static int counter = 0;
-  const fs::path err_file = fs::temp_directory_path() / ("sightline_cli_err_" + std::to_string(counter++));
+  // Unique per process too: ctest runs the tests of this binary in parallel processes.
+  const fs::path err_file = fs::temp_directory_path() / ("sightline_cli_err_" + std::to_string(::getpid()) +
+                                                         "_" + std::to_string(counter++));
   const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
   CliRun r{};
   FILE* pipe = popen(cmd.c_str(), "r");
