@@ -4,4 +4,5 @@ target_link_libraries(sightline PRIVATE sightline_planner sightline_io sightline
                                         sightline_sensor sightline_raycast sightline_visibility
                                         CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                         PkgConfig::STB sightline_warnings)
-target_compile_definitions(sightline PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(sightline PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}"
+                                            SIGHTLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

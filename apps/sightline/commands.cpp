@@ -21,6 +21,10 @@
 #include "sightline/sensor/scanner.hpp"
 #include "sightline/visibility/simulation.hpp"
 #include "report.hpp"
+#include "sightline/io/robot_programs.hpp"
+#include "sightline/planner/cell_plan.hpp"
+#include "sightline/robot/cell.hpp"
+#include "sightline/robot/collision.hpp"
 
 namespace sightline::cli {
 namespace {
@@ -200,8 +204,9 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   ViewPlannerOptions o;
   o.method = parse_view_method(p.method);
   o.spec = spec;
-  o.sparse.sparse.kappa = p.kappa;
-  o.sparse.min_cov = p.min_cov;
+  const bool cell = !p.cell.empty();
+  o.sparse.sparse.kappa = p.kappa > 0 ? p.kappa : (cell ? 0.2 : 0.25);
+  o.sparse.min_cov = p.min_cov > 0 ? p.min_cov : (cell ? 35.0 : 15.0);
   if (!p.delta_d.empty()) o.sparse.sparse.delta_d = parse_length(p.delta_d);
   if (!p.delta_beta.empty()) o.sparse.sparse.delta_beta = parse_angle(p.delta_beta);
   o.refinement.steps = p.refine_steps;
@@ -215,6 +220,116 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   if (auto why = o.validate(); !why.empty()) throw Error(why);
   return o;
 }
+
+namespace {
+
+std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("SIGHTLINE_DATA_DIR")) return env;
+  return SIGHTLINE_DATA_DIR;
+}
+
+json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p,
+                   const TriangleMesh& part, const ViewPlan& plan, const Progress& progress) {
+  namespace fs = std::filesystem;
+  const Cell cell = cell_by_name_or_file(p.cell, data_dir(), part);
+  const CollisionWorld world(cell);
+  CellPlanOptions co;
+  co.cover.coverage_target = p.coverage > 0 ? p.coverage : 0.9;
+  co.cover.time_limit = parse_duration(p.scp_time);
+  co.tour.time_limit = parse_duration(p.tour_time);
+  co.paths.time_limit = parse_duration(p.path_time);
+  co.timing.capture_time = parse_duration(p.capture_time);
+  co.seed = common.seed;
+  co.threads = common.threads;
+  const CellPlan cp = plan_in_cell(world, plan.candidates, co);
+  progress.say("cell {}: {} of {} viewpoints reachable ({:.2f} % coverage reachable, {:.2f} % "
+               "without the cell); {} views selected; tour {:.1f} s (nearest neighbour {:.1f} s); "
+               "{} of {} path legs failed; cycle time {:.1f} s",
+               cell.name, cp.reachable, cp.candidates, 100 * cp.coverage_reachable,
+               100 * cp.coverage_all, cp.ordered_views.size(), cp.tour.tour.cost,
+               cp.nearest_neighbour.cost, cp.failed_legs, cp.legs.size(), cp.cycle.total_seconds);
+
+  // Robot programs: one task per robot, the scanner arm first (T_ROB1).
+  std::vector<int> robots{cell.scanner.robot};
+  for (int r = 0; r < int(cell.robots.size()); ++r)
+    if (r != cell.scanner.robot) robots.push_back(r);
+  std::vector<io::RobotProgram> programs;
+  for (std::size_t t = 0; t < robots.size(); ++t) {
+    io::RobotProgram prog;
+    prog.task = "T_ROB" + std::to_string(t + 1);
+    prog.robot = cell.robots[std::size_t(robots[t])].name;
+    double clock = 0;
+    for (std::size_t l = 0; l < cp.legs.size(); ++l) {
+      const auto& waypoints = cp.legs[l].path.solved ? cp.legs[l].path.waypoints
+                                                     : std::vector<std::vector<double>>{};
+      std::vector<io::ProgramWaypoint> leg;
+      for (std::size_t w = 0; w < waypoints.size(); ++w) {
+        if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];
+        io::ProgramWaypoint wp;
+        const int off = cell.axis_offset(robots[t]);
+        wp.joints.assign(waypoints[w].begin() + off, waypoints[w].begin() + off + 6);
+        wp.capture = (w + 1 == waypoints.size()) && l + 1 < cp.legs.size();
+        wp.time = clock;
+        leg.push_back(std::move(wp));
+      }
+      clock += cp.cycle.legs[l].capture_seconds;
+      if (!leg.empty()) prog.legs.push_back(std::move(leg));
+    }
+    programs.push_back(std::move(prog));
+  }
+  const fs::path out = fs::path(p.output);
+  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  std::vector<std::string> files;
+  if (cp.failed_legs == 0) {
+    for (const auto& f : io::write_rapid_modules(dir, programs)) files.push_back(f.string());
+    const fs::path csv = dir / (out.stem().string() + "_trajectory.csv");
+    io::write_trajectory_csv(csv, programs);
+    files.push_back(csv.string());
+  }
+
+  json legs = json::array();
+  for (const auto& l : cp.legs) {
+    legs.push_back({{"from", l.from_view == SIZE_MAX ? json("home") : json(l.from_view)},
+                    {"to", l.to_view == SIZE_MAX ? json("home") : json(l.to_view)},
+                    {"solved", l.path.solved},
+                    {"valid", l.valid},
+                    {"straight_line", l.path.straight_line},
+                    {"waypoints", l.path.waypoints},
+                    {"problem", l.problem},
+                    {"planning_seconds", l.path.planning_seconds}});
+  }
+  json views = json::array();
+  for (std::size_t k = 0; k < cp.ordered_views.size(); ++k) {
+    views.push_back({{"viewpoint", cp.ordered_views[k]}, {"configuration", cp.configurations[k]}});
+  }
+  return json{{"name", cell.name},
+              {"axes", cell.axis_names()},
+              {"home", cell.home},
+              {"candidates", cp.candidates},
+              {"reachable", cp.reachable},
+              {"unreachable", cp.candidates - cp.reachable},
+              {"coverage_all_candidates", cp.coverage_all},
+              {"coverage_reachable", cp.coverage_reachable},
+              {"selected", {{"count", cp.ordered_views.size()},
+                            {"coverage", cp.cover.coverage},
+                            {"stop", to_string(cp.cover.stop)},
+                            {"views", views}}},
+              {"tour", {{"seconds", cp.tour.tour.cost},
+                        {"leg_seconds", cp.tour.tour.leg_costs},
+                        {"nearest_neighbour_seconds", cp.nearest_neighbour.cost},
+                        {"stop", to_string(cp.tour.stop)}}},
+              {"paths", {{"legs", legs}, {"failed", cp.failed_legs}}},
+              {"cycle_time", {{"motion_seconds", cp.cycle.motion_seconds},
+                              {"capture_seconds", cp.cycle.capture_seconds},
+                              {"total_seconds", cp.cycle.total_seconds}}},
+              {"programs", files},
+              {"timings", {{"reachability", cp.reach_seconds},
+                           {"cover", cp.cover_seconds},
+                           {"tour", cp.tour_seconds},
+                           {"paths", cp.path_seconds}}}};
+}
+
+}  // namespace
 
 int run_plan(const CommonOptions& common, const std::string& mesh_path, const PlanCommandOptions& p) {
   Progress progress(common.quiet);
@@ -235,7 +350,10 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);
   PlanReportInputs inputs{mesh_path, loaded.stats, scanner, options, pts.size(), sampling_seconds};
   json doc = plan_to_json(inputs, plan);
-  if (p.coverage > 0) {
+  if (!p.cell.empty()) {
+    if (p.output.empty()) throw Error("--cell needs -o plan.json (the robot programs go beside it)");
+    doc["cell"] = run_cell_plan(common, p, loaded.mesh, plan, progress);
+  } else if (p.coverage > 0) {
     ViewSelectionOptions so;
     so.cover.coverage_target = p.coverage;
     so.cover.time_limit = parse_duration(p.scp_time);

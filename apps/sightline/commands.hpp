@@ -28,8 +28,8 @@ int run_simulate(const CommonOptions& common, const std::string& mesh, const std
 
 struct PlanCommandOptions {
   std::string method = "sparse";
-  double kappa = 0.25;
-  double min_cov = 15;
+  double kappa = 0;    ///< 0 = default: 0.25 (synthetic benchmark), 0.2 with a cell (Table III)
+  double min_cov = 0;  ///< 0 = default: 15 (synthetic benchmark), 35 with a cell (Table III)
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
@@ -43,6 +43,9 @@ struct PlanCommandOptions {
   std::string tour_time = "10s";
   bool certify = false;
   std::string certify_time = "60s";
+  std::string cell;        ///< "" = no robot cell; else a bundled name or a cell YAML file
+  std::string capture_time = "1s";
+  std::string path_time = "5s";
   std::string output;      ///< plan.json path ("" = none)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan);

@@ -62,9 +62,11 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("-o,--output", plan.output, "Plan file (JSON, docs/plan-format.md)");
   plan_cmd->add_option("--method", plan.method, "Viewpoint generator")
       ->check(CLI::IsMember({"sparse", "offset-dof", "potential-field"}));
-  plan_cmd->add_option("--kappa", plan.kappa, "Fraction of points in the sparse subset")
+  plan_cmd->add_option("--kappa", plan.kappa,
+                       "Fraction of points in the sparse subset (default 0.25; 0.2 with --cell)")
       ->check(CLI::Range(1e-6, 1.0));
-  plan_cmd->add_option("--min-cov", plan.min_cov, "Covers each sparse point needs (Algorithm 5)")
+  plan_cmd->add_option("--min-cov", plan.min_cov,
+                       "Covers each sparse point needs, Algorithm 5 (default 15; 35 with --cell)")
       ->check(CLI::Range(1.0, 1e6));
   plan_cmd->add_option("--delta-d", plan.delta_d, "Spatial bin size (default: eq. 3)");
   plan_cmd->add_option("--delta-beta", plan.delta_beta, "Orientation bin size (default: min FOV / 4)");
@@ -86,6 +88,10 @@ int main(int argc, char** argv) {
   plan_cmd->add_flag("--certify", plan.certify,
                      "Also solve the set cover exactly (CBC) and report the optimum or its bound");
   plan_cmd->add_option("--certify-time", plan.certify_time, "Time limit of the exact set cover");
+  plan_cmd->add_option("--cell", plan.cell,
+                       "Robot cell: abb-dual, single-turntable or a cell YAML (docs/cell.md)");
+  plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");
+  plan_cmd->add_option("--path-time", plan.path_time, "Time limit of each RRT-Connect path");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(CLI::PositiveNumber);
   add_common(plan_cmd, common, true, true);

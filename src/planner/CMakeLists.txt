@@ -1,5 +1,6 @@
-sightline_add_stage(planner SOURCES view_planner.cpp view_selection.cpp
-                    PUBLIC_DEPS sightline_viewpoints sightline_cover sightline_tour PRIVATE_DEPS fmt::fmt)
+sightline_add_stage(planner SOURCES view_planner.cpp view_selection.cpp cell_plan.cpp
+                    PUBLIC_DEPS sightline_viewpoints sightline_cover sightline_tour sightline_robot sightline_motion
+                    PRIVATE_DEPS fmt::fmt)
 if(TARGET sightline_baselines)
   target_link_libraries(sightline_planner PRIVATE sightline_baselines)
   target_compile_definitions(sightline_planner PRIVATE SIGHTLINE_HAVE_BASELINES=1)

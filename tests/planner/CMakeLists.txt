@@ -1,1 +1,2 @@
 sightline_add_test(test_planner SOURCES test_planner.cpp DEPS sightline_planner sightline_mesh)
+sightline_add_test(test_cell_plan SOURCES test_cell_plan.cpp DEPS sightline_planner sightline_mesh)

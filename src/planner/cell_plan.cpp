@@ -1,0 +1,143 @@
+#include "sightline/planner/cell_plan.hpp"
+
+#include <chrono>
+#include <fmt/core.h>
+#include <limits>
+
+#include "sightline/core/error.hpp"
+
+namespace sightline {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Eigen::VectorXd to_vector(const CellConfiguration& q) {
+  return Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
+}
+
+}  // namespace
+
+std::string CellPlanOptions::validate() const {
+  if (auto why = reach.validate(); !why.empty()) return why;
+  if (auto why = cover.validate(); !why.empty()) return why;
+  if (auto why = tour.validate(); !why.empty()) return why;
+  if (auto why = paths.validate(); !why.empty()) return why;
+  return {};
+}
+
+CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candidates,
+                      const CellPlanOptions& options) {
+  if (auto why = options.validate(); !why.empty()) throw Error("cell plan: " + why);
+  const Cell& cell = world.cell();
+  CellPlan plan;
+  plan.candidates = candidates.views.size();
+  plan.coverage_all = candidates.visibility.total_coverage();
+
+  // Reachability of every candidate, up front.
+  auto t0 = std::chrono::steady_clock::now();
+  ReachabilityOptions ro = options.reach;
+  ro.seed = options.seed;
+  ro.threads = options.threads;
+  const ReachabilityResult reach = reachable_configurations(world, candidates.views, ro);
+  plan.reach_totals = reach.totals;
+  for (std::size_t j = 0; j < reach.viewpoints.size(); ++j) {
+    if (reach.viewpoints[j].reachable()) plan.reachable_views.push_back(j);
+  }
+  plan.reachable = plan.reachable_views.size();
+  plan.reach_seconds = seconds_since(t0);
+  if (plan.reachable == 0) {
+    throw Error(fmt::format("no plan: none of the {} simulated viewpoints is reachable in cell '{}'",
+                            plan.candidates, cell.name));
+  }
+  const VisibilityMatrix reachable = candidates.visibility.select_columns(plan.reachable_views);
+  plan.coverage_reachable = reachable.total_coverage();
+
+  // Fewest reachable views.
+  t0 = std::chrono::steady_clock::now();
+  SetCoverOptions co = options.cover;
+  co.seed = options.seed;
+  co.threads = options.threads;
+  plan.cover = vns_set_cover(reachable, co);
+  plan.cover_seconds = seconds_since(t0);
+  if (!plan.cover.feasible()) {
+    throw Error(fmt::format(
+        "no plan: {} of {} viewpoints are unreachable in cell '{}'; the reachable ones cover "
+        "{:.2f} % of the surface, below the {:.1f} % target (all together: {:.2f} %)",
+        plan.candidates - plan.reachable, plan.candidates, cell.name,
+        100 * plan.coverage_reachable, 100 * co.coverage_target, 100 * plan.coverage_all));
+  }
+
+  // Clustered robot tour over the configuration clusters.
+  t0 = std::chrono::steady_clock::now();
+  TourProblem problem;
+  problem.home = to_vector(cell.home);
+  const auto speeds = cell.axis_speeds();
+  problem.cost = axis_time_cost(to_vector(speeds));
+  for (std::size_t c : plan.cover.views) {
+    std::vector<Eigen::VectorXd> cluster;
+    for (const auto& q : reach.viewpoints[plan.reachable_views[c]].configurations) {
+      cluster.push_back(to_vector(q));
+    }
+    problem.targets.push_back(std::move(cluster));
+  }
+  TourOptions to = options.tour;
+  to.seed = options.seed;
+  to.threads = options.threads;
+  plan.tour = vns_tour(problem, to);
+  plan.nearest_neighbour = nearest_neighbour_tour(problem);
+  for (std::size_t t : plan.tour.tour.order) {
+    const std::size_t view = plan.reachable_views[plan.cover.views[t]];
+    plan.ordered_views.push_back(view);
+    plan.configurations.push_back(
+        reach.viewpoints[view].configurations[plan.tour.tour.configuration[t]]);
+  }
+  plan.tour_seconds = seconds_since(t0);
+
+  // Joint paths between consecutive configurations, each re-validated densely.
+  t0 = std::chrono::steady_clock::now();
+  motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), speeds};
+  CollisionChecker checker = world.checker();
+  CellConfiguration scratch(cell.home.size());
+  const motion::StateValidity validity = [&](std::span<const double> q) {
+    scratch.assign(q.begin(), q.end());
+    return !checker.in_collision(scratch);
+  };
+  constexpr std::size_t kHome = std::numeric_limits<std::size_t>::max();
+  std::vector<const CellConfiguration*> stops{&cell.home};
+  std::vector<std::size_t> stop_views{kHome};
+  for (std::size_t k = 0; k < plan.configurations.size(); ++k) {
+    stops.push_back(&plan.configurations[k]);
+    stop_views.push_back(plan.ordered_views[k]);
+  }
+  stops.push_back(&cell.home);
+  stop_views.push_back(kHome);
+  std::vector<std::vector<std::vector<double>>> leg_waypoints;
+  std::vector<bool> capture_at_end;
+  for (std::size_t k = 0; k + 1 < stops.size(); ++k) {
+    CellLeg leg;
+    leg.from_view = stop_views[k];
+    leg.to_view = stop_views[k + 1];
+    motion::PathPlannerOptions po = options.paths;
+    po.seed = options.seed + k;
+    leg.path = motion::plan_joint_path(space, validity, *stops[k], *stops[k + 1], po);
+    if (leg.path.solved) {
+      const auto check = motion::validate_path(space, validity, leg.path.waypoints, po.resolution);
+      leg.valid = check.valid;
+      leg.problem = check.problem;
+      leg_waypoints.push_back(leg.path.waypoints);
+    } else {
+      leg.problem = leg.path.failure;
+      leg_waypoints.push_back({*stops[k], *stops[k + 1]});  // timed as a straight move
+    }
+    if (!leg.valid) ++plan.failed_legs;
+    capture_at_end.push_back(k + 2 < stops.size());
+    plan.legs.push_back(std::move(leg));
+  }
+  plan.path_seconds = seconds_since(t0);
+  plan.cycle = motion::estimate_cycle_time(space, leg_waypoints, options.timing, capture_at_end);
+  return plan;
+}
+
+}  // namespace sightline

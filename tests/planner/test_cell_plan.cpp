@@ -1,0 +1,90 @@
+// The plan in the bundled abb-dual cell on a generated part: reachable views only, every chosen
+// configuration realises its viewpoint, every path leg re-validated, the cycle time adds up.
+#include <gtest/gtest.h>
+
+#include "sightline/core/error.hpp"
+#include "sightline/mesh/shapes.hpp"
+#include "sightline/planner/cell_plan.hpp"
+#include "sightline/planner/view_planner.hpp"
+#include "sightline/raycast/ray_caster.hpp"
+#include "sightline/robot/cell.hpp"
+#include "sightline/robot/collision.hpp"
+
+using namespace sightline;
+
+TEST(CellPlan, SphereInAbbDual) {
+  const TriangleMesh part = shapes::sphere(0.08, 4);
+  SamplingOptions so;
+  so.delta_max = 0.003;
+  const SurfacePoints pts = sample_surface(part, so).points;
+  const auto caster = make_embree_caster(part);
+  const SimulationScene scene(pts, *caster);
+  ViewPlannerOptions vo;
+  vo.spec.delta_max = 0.003;
+  const ViewPlan views = plan_views(part, scene, ScannerModel::gocator3520(), vo);
+
+  const Cell cell = cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
+  const CollisionWorld world(cell);
+  CellPlanOptions co;
+  co.cover.coverage_target = 0.8;
+  co.cover.max_no_improve = 200;
+  co.tour.max_no_improve = 200;
+  const CellPlan plan = plan_in_cell(world, views.candidates, co);
+
+  EXPECT_GT(plan.reachable, 0u);
+  EXPECT_LE(plan.reachable, plan.candidates);
+  EXPECT_GE(plan.cover.coverage, 0.8);
+  ASSERT_EQ(plan.ordered_views.size(), plan.configurations.size());
+  // Each configuration realises its viewpoint (independent FK through the cell), within limits
+  // and collision-free.
+  CollisionChecker checker = world.checker();
+  for (std::size_t k = 0; k < plan.ordered_views.size(); ++k) {
+    const Iso3 got = cell.part_T_scanner(plan.configurations[k]);
+    const Iso3 want = views.candidates.views[plan.ordered_views[k]].isometry();
+    EXPECT_LT((got.translation() - want.translation()).norm(), 1e-6);
+    EXPECT_LT(Eigen::AngleAxisd(got.linear().transpose() * want.linear()).angle(), 1e-6);
+    EXPECT_TRUE(cell.within_limits(plan.configurations[k]));
+    EXPECT_FALSE(checker.in_collision(plan.configurations[k]));
+  }
+  // Legs: home -> views -> home, each solved and densely re-validated, joined end to end.
+  ASSERT_EQ(plan.legs.size(), plan.ordered_views.size() + 1);
+  EXPECT_EQ(plan.failed_legs, 0u);
+  for (std::size_t l = 0; l < plan.legs.size(); ++l) {
+    const auto& w = plan.legs[l].path.waypoints;
+    ASSERT_TRUE(plan.legs[l].valid) << plan.legs[l].problem;
+    const auto& start = l == 0 ? cell.home : plan.configurations[l - 1];
+    const auto& goal = l + 1 == plan.legs.size() ? cell.home : plan.configurations[l];
+    EXPECT_EQ(w.front(), start);
+    EXPECT_EQ(w.back(), goal);
+  }
+  // Cycle time = motion + one capture per view.
+  EXPECT_NEAR(plan.cycle.capture_seconds, co.timing.capture_time * double(plan.ordered_views.size()),
+              1e-9);
+  EXPECT_NEAR(plan.cycle.total_seconds, plan.cycle.motion_seconds + plan.cycle.capture_seconds, 1e-9);
+  // The tour is no worse than the nearest-neighbour baseline.
+  EXPECT_LE(plan.tour.tour.cost, plan.nearest_neighbour.cost + 1e-9);
+}
+
+TEST(CellPlan, UnreachableTargetIsReported) {
+  const TriangleMesh part = shapes::sphere(0.08, 3);
+  SamplingOptions so;
+  so.delta_max = 0.004;
+  const SurfacePoints pts = sample_surface(part, so).points;
+  const auto caster = make_embree_caster(part);
+  const SimulationScene scene(pts, *caster);
+  ViewPlannerOptions vo;
+  vo.spec.delta_max = 0.004;
+  vo.refinement.steps = 0;
+  ViewPlan views = plan_views(part, scene, ScannerModel::gocator3520(), vo);
+  // Move every candidate 5 m away: nothing is reachable.
+  for (Pose& v : views.candidates.views) v.position += Vec3(5, 0, 0);
+  const Cell cell = cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
+  const CollisionWorld world(cell);
+  try {
+    (void)plan_in_cell(world, views.candidates, CellPlanOptions{});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no plan"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("reachable"), std::string::npos) << e.what();
+  }
+}
