@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include <fmt/core.h>
@@ -228,10 +229,19 @@ std::filesystem::path data_dir() {
   return SIGHTLINE_DATA_DIR;
 }
 
-json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p,
-                   const TriangleMesh& part, const ViewPlan& plan, const Progress& progress) {
+Cell load_plan_cell(const std::string& name, const TriangleMesh& part) {
+  try {
+    return cell_by_name_or_file(name, data_dir(), part);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find(name) != std::string::npos) throw;
+    throw Error("cell '" + name + "': " + what);
+  }
+}
+
+json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, const Cell& cell,
+                   const ViewPlan& plan, const Progress& progress) {
   namespace fs = std::filesystem;
-  const Cell cell = cell_by_name_or_file(p.cell, data_dir(), part);
   const CollisionWorld world(cell);
   CellPlanOptions co;
   co.cover.coverage_target = p.coverage > 0 ? p.coverage : 0.9;
@@ -269,6 +279,9 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p,
         const int off = cell.axis_offset(robots[t]);
         wp.joints.assign(waypoints[w].begin() + off, waypoints[w].begin() + off + 6);
         wp.capture = (w + 1 == waypoints.size()) && l + 1 < cp.legs.size();
+        if (t == 0 && cell.turntable_axis() >= 0) {  // the scanner task drives the turntable
+          wp.external.push_back(waypoints[w][std::size_t(cell.turntable_axis())]);
+        }
         wp.time = clock;
         leg.push_back(std::move(wp));
       }
@@ -339,6 +352,11 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
   const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
   progress.say("loaded {} ({} triangles, area {:.6g} mm^2)", mesh_path, loaded.mesh.num_triangles(),
                loaded.stats.area * 1e6);
+  std::optional<Cell> cell;  // loaded before the planning, so a bad cell fails fast
+  if (!p.cell.empty()) {
+    if (p.output.empty()) throw Error("--cell needs -o plan.json (the robot programs go beside it)");
+    cell = load_plan_cell(p.cell, loaded.mesh);
+  }
   double sampling_seconds = 0;
   const SurfacePoints pts = sample_points(common, loaded.mesh, spec.delta_max, progress, &sampling_seconds);
   const auto caster = make_embree_caster(loaded.mesh);
@@ -350,9 +368,8 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);
   PlanReportInputs inputs{mesh_path, loaded.stats, scanner, options, pts.size(), sampling_seconds};
   json doc = plan_to_json(inputs, plan);
-  if (!p.cell.empty()) {
-    if (p.output.empty()) throw Error("--cell needs -o plan.json (the robot programs go beside it)");
-    doc["cell"] = run_cell_plan(common, p, loaded.mesh, plan, progress);
+  if (cell) {
+    doc["cell"] = run_cell_plan(common, p, *cell, plan, progress);
   } else if (p.coverage > 0) {
     ViewSelectionOptions so;
     so.cover.coverage_target = p.coverage;

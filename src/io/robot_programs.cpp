@@ -43,6 +43,10 @@ std::string problem_of(const RobotProgram& p) {
         if (!std::isfinite(q)) return at + " has a non-finite joint value";
       }
       if (!std::isfinite(wp.time)) return at + " has a non-finite time";
+      if (wp.external.size() > 6) return at + " has more than 6 external axis values";
+      for (double e : wp.external) {
+        if (!std::isfinite(e)) return at + " has a non-finite external axis value";
+      }
     }
   }
   return {};
@@ -91,7 +95,12 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
       s << "  CONST jointtarget " << target_name(l, w) << " := [[";
       const auto& q = p.legs[l][w].joints;
       for (std::size_t j = 0; j < q.size(); ++j) s << (j ? "," : "") << fixed6(rad2deg(q[j]));
-      s << "],[9E9,9E9,9E9,9E9,9E9,9E9]];\n";
+      s << "],[";
+      const auto& e = p.legs[l][w].external;
+      for (std::size_t j = 0; j < 6; ++j) {
+        s << (j ? "," : "") << (j < e.size() ? fixed6(rad2deg(e[j])) : std::string("9E9"));
+      }
+      s << "]];\n";
     }
   }
   s << "\n  PROC " << o.proc << "()\n";

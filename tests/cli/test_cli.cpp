@@ -160,3 +160,39 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   EXPECT_NE(bad.err.find("no plan"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(p("none.json")));
 }
+
+TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
+  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell abb-dual --scp-time 2s --tour-time 2s -o " +
+                       p("plan.json") + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(p("plan.json"));
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("cell"));
+  EXPECT_EQ(j["cell"]["paths"]["failed"], 0);
+  EXPECT_GT(j["cell"]["reachable"].get<int>(), 0);
+  EXPECT_GE(j["cell"]["selected"]["coverage"].get<double>(), 0.9);
+  for (const char* f : {"T_ROB1.mod", "T_ROB2.mod", "plan_trajectory.csv"}) {
+    EXPECT_TRUE(fs::exists(p(f))) << f;
+  }
+  // One MoveAbsJ per waypoint of the scanner arm's legs.
+  std::size_t waypoints = 0;
+  for (const auto& leg : j["cell"]["paths"]["legs"]) waypoints += leg["waypoints"].size();
+  std::ifstream mod(p("T_ROB1.mod"));
+  const std::string text((std::istreambuf_iterator<char>(mod)), {});
+  std::size_t moves = 0;
+  for (std::size_t at = text.find("MoveAbsJ"); at != std::string::npos; at = text.find("MoveAbsJ", at + 1)) ++moves;
+  EXPECT_EQ(moves, waypoints);
+}
+
+TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
+  {
+    std::ofstream f(p("bad_cell.yaml"));
+    f << "name: broken\nrobots:\n  - name: arm\n    urdf: missing.urdf\n    opw: irb6700_235_265\n";
+  }
+  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell " + p("bad_cell.yaml") + " -q -o " +
+                       p("none.json"));
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("bad_cell.yaml"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(p("none.json")));
+}

@@ -273,3 +273,21 @@ TEST(RobotPrograms, WritesFiles) {
   EXPECT_THROW(si::write_trajectory_csv(dir / "missing_dir" / "t.csv", {p1}), sightline::Error);
   std::filesystem::remove_all(dir);
 }
+
+TEST(RobotPrograms, ExternalAxisGoesToEaxInDegrees) {
+  sightline::io::RobotProgram p;
+  p.task = "T_ROB1";
+  sightline::io::ProgramWaypoint a, b;
+  a.joints = {0, 0, 0, 0, 0, 0};
+  a.external = {0.5};
+  b.joints = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  b.external = {-1.0};
+  b.capture = true;
+  p.legs = {{a, b}};
+  const std::string text = sightline::io::rapid_module(p);
+  EXPECT_NE(text.find("],[28.647890,9E9,9E9,9E9,9E9,9E9]]"), std::string::npos) << text;
+  EXPECT_NE(text.find("],[-57.295780,9E9,9E9,9E9,9E9,9E9]]"), std::string::npos) << text;
+  b.external = {1, 2, 3, 4, 5, 6, 7};
+  p.legs = {{a, b}};
+  EXPECT_THROW((void)sightline::io::rapid_module(p), sightline::Error);
+}
