@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   const auto caster = make_embree_caster(loaded.mesh);
   const SimulationScene scene(pts, *caster);
   const ScannerModel scanner = ScannerModel::gocator3520();
-  const double r_mid = 0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
+  const double r_mid =
+      0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
   SimulationOptions sim;
   sim.threads = 1;
 
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
     const std::size_t i = uniform_index(rng, pts.size());
     const Pose v = pose_looking_along(pts.positions[i] + r_mid * pts.normals[i], -pts.normals[i],
                                       6.283185307 * uniform01(rng));
-    if (simulate_views(scene, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0) views.push_back(v);
+    if (simulate_views(scene, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0)
+      views.push_back(v);
   }
   std::size_t rays = 0;
   auto per_view = [&](int threads) {
@@ -61,7 +63,8 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const SimulationResult r = simulate_views(scene, scanner, std::vector<Pose>{v}, o);
         ms.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         if (rep == 0) rays += r.rays_cast;
       }
     }
@@ -72,7 +75,8 @@ int main(int argc, char** argv) {
     SimulationOptions o;
     o.threads = threads;
     std::vector<double> secs;
-    for (int rep = 0; rep < 5; ++rep) secs.push_back(simulate_views(scene, scanner, views, o).seconds);
+    for (int rep = 0; rep < 5; ++rep)
+      secs.push_back(simulate_views(scene, scanner, views, o).seconds);
     return median(secs);
   };
   const double b1 = batch(1), b2 = batch(2);

@@ -28,8 +28,8 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
     const std::string ext = e.path().extension().string();
     if (ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".off") continue;
     if (!bench.only_models.empty() &&
-        std::find(bench.only_models.begin(), bench.only_models.end(), e.path().filename().string()) ==
-            bench.only_models.end() &&
+        std::find(bench.only_models.begin(), bench.only_models.end(),
+                  e.path().filename().string()) == bench.only_models.end() &&
         std::find(bench.only_models.begin(), bench.only_models.end(), e.path().stem().string()) ==
             bench.only_models.end()) {
       continue;
@@ -37,7 +37,8 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
     files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  if (files.empty()) throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
+  if (files.empty())
+    throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
   for (const auto& m : bench.methods) (void)parse_view_method(m);
   fs::create_directories(bench.out_dir);
 
@@ -114,7 +115,8 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
   const std::string md = bench_markdown(table, bench.methods, models, bench.runs);
   io::write_text_atomically(fs::path(bench.out_dir) / "bench.json", doc.dump(1) + "\n");
   io::write_text_atomically(fs::path(bench.out_dir) / "table2.md", md);
-  write_curves_png((fs::path(bench.out_dir) / "coverage_curves.png").string(), table, bench.methods);
+  write_curves_png((fs::path(bench.out_dir) / "coverage_curves.png").string(), table,
+                   bench.methods);
   if (common.json) {
     std::puts(doc.dump(2).c_str());
   } else {

@@ -4,28 +4,28 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include <fmt/core.h>
 
+#include "report.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
 #include "sightline/io/points_ply.hpp"
+#include "sightline/io/robot_programs.hpp"
 #include "sightline/io/views_json.hpp"
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
+#include "sightline/planner/cell_plan.hpp"
 #include "sightline/planner/view_planner.hpp"
 #include "sightline/raycast/ray_caster.hpp"
+#include "sightline/robot/cell.hpp"
+#include "sightline/robot/collision.hpp"
 #include "sightline/sampling/surface_points.hpp"
 #include "sightline/sensor/scanner.hpp"
 #include "sightline/visibility/simulation.hpp"
-#include "report.hpp"
-#include "sightline/io/robot_programs.hpp"
-#include "sightline/planner/cell_plan.hpp"
-#include "sightline/robot/cell.hpp"
-#include "sightline/robot/collision.hpp"
 
 namespace sightline::cli {
 namespace {
@@ -72,7 +72,9 @@ MeasurementSpec measurement_spec(const CommonOptions& c, const ScannerModel& sca
   return spec;
 }
 
-void print_json(const json& j) { std::cout << j.dump(2) << std::endl; }
+void print_json(const json& j) {
+  std::cout << j.dump(2) << std::endl;
+}
 
 }  // namespace
 
@@ -136,7 +138,8 @@ SurfacePoints sample_points(const CommonOptions& common, const TriangleMesh& mes
   return std::move(r.points);
 }
 
-int run_sample(const CommonOptions& common, const std::string& mesh_path, const std::string& output) {
+int run_sample(const CommonOptions& common, const std::string& mesh_path,
+               const std::string& output) {
   Progress progress(common.quiet);
   const MeshLoadResult loaded = load_mesh(mesh_path, mesh_options(common));
   progress.say("loaded {} ({} triangles)", mesh_path, loaded.mesh.num_triangles());
@@ -158,7 +161,8 @@ int run_sample(const CommonOptions& common, const std::string& mesh_path, const 
   return 0;
 }
 
-int run_simulate(const CommonOptions& common, const std::string& mesh_path, const std::string& views_path) {
+int run_simulate(const CommonOptions& common, const std::string& mesh_path,
+                 const std::string& views_path) {
   Progress progress(common.quiet);
   const std::vector<Pose> views = io::read_views_json(views_path);
   const ScannerModel scanner = scanner_by_name_or_file(common.sensor);
@@ -172,14 +176,15 @@ int run_simulate(const CommonOptions& common, const std::string& mesh_path, cons
   so.threads = common.threads;
   const SimulationResult sim = simulate_views(scene, scanner, views, so);
   const double coverage = sim.visibility.total_coverage();
-  progress.say("simulated {} views: union coverage {:.4f}, {} rays ({:.4f} s)", views.size(), coverage,
-               sim.rays_cast, sim.seconds);
+  progress.say("simulated {} views: union coverage {:.4f}, {} rays ({:.4f} s)", views.size(),
+               coverage, sim.rays_cast, sim.seconds);
   if (common.json) {
     json per_view = json::array();
     for (std::size_t v = 0; v < views.size(); ++v) {
-      per_view.push_back({{"index", v},
-                          {"visible", sim.visible_counts[v]},
-                          {"coverage", pts.size() ? double(sim.visible_counts[v]) / pts.size() : 0.0}});
+      per_view.push_back(
+          {{"index", v},
+           {"visible", sim.visible_counts[v]},
+           {"coverage", pts.size() ? double(sim.visible_counts[v]) / pts.size() : 0.0}});
     }
     print_json(json{{"file", mesh_path},
                     {"views_file", views_path},
@@ -194,8 +199,8 @@ int run_simulate(const CommonOptions& common, const std::string& mesh_path, cons
     for (std::size_t v = 0; v < views.size(); ++v) {
       std::cout << fmt::format("view {}: {} points visible\n", v, sim.visible_counts[v]);
     }
-    std::cout << fmt::format("union coverage {:.4f} of {} points, {} rays cast, {:.4f} s\n", coverage,
-                             pts.size(), sim.rays_cast, sim.seconds);
+    std::cout << fmt::format("union coverage {:.4f} of {} points, {} rays cast, {:.4f} s\n",
+                             coverage, pts.size(), sim.rays_cast, sim.seconds);
   }
   return 0;
 }
@@ -252,12 +257,13 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
   co.seed = common.seed;
   co.threads = common.threads;
   const CellPlan cp = plan_in_cell(world, plan.candidates, co);
-  progress.say("cell {}: {} of {} viewpoints reachable ({:.2f} % coverage reachable, {:.2f} % "
-               "without the cell); {} views selected; tour {:.1f} s (nearest neighbour {:.1f} s); "
-               "{} of {} path legs failed; cycle time {:.1f} s",
-               cell.name, cp.reachable, cp.candidates, 100 * cp.coverage_reachable,
-               100 * cp.coverage_all, cp.ordered_views.size(), cp.tour.tour.cost,
-               cp.nearest_neighbour.cost, cp.failed_legs, cp.legs.size(), cp.cycle.total_seconds);
+  progress.say(
+      "cell {}: {} of {} viewpoints reachable ({:.2f} % coverage reachable, {:.2f} % "
+      "without the cell); {} views selected; tour {:.1f} s (nearest neighbour {:.1f} s); "
+      "{} of {} path legs failed; cycle time {:.1f} s",
+      cell.name, cp.reachable, cp.candidates, 100 * cp.coverage_reachable, 100 * cp.coverage_all,
+      cp.ordered_views.size(), cp.tour.tour.cost, cp.nearest_neighbour.cost, cp.failed_legs,
+      cp.legs.size(), cp.cycle.total_seconds);
 
   // Robot programs: one task per robot, the scanner arm first (T_ROB1).
   std::vector<int> robots{cell.scanner.robot};
@@ -270,8 +276,8 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
     prog.robot = cell.robots[std::size_t(robots[t])].name;
     double clock = 0;
     for (std::size_t l = 0; l < cp.legs.size(); ++l) {
-      const auto& waypoints = cp.legs[l].path.solved ? cp.legs[l].path.waypoints
-                                                     : std::vector<std::vector<double>>{};
+      const auto& waypoints =
+          cp.legs[l].path.solved ? cp.legs[l].path.waypoints : std::vector<std::vector<double>>{};
       std::vector<io::ProgramWaypoint> leg;
       for (std::size_t w = 0; w < waypoints.size(); ++w) {
         if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];
@@ -323,28 +329,33 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
               {"unreachable", cp.candidates - cp.reachable},
               {"coverage_all_candidates", cp.coverage_all},
               {"coverage_reachable", cp.coverage_reachable},
-              {"selected", {{"count", cp.ordered_views.size()},
-                            {"coverage", cp.cover.coverage},
-                            {"stop", to_string(cp.cover.stop)},
-                            {"views", views}}},
-              {"tour", {{"seconds", cp.tour.tour.cost},
-                        {"leg_seconds", cp.tour.tour.leg_costs},
-                        {"nearest_neighbour_seconds", cp.nearest_neighbour.cost},
-                        {"stop", to_string(cp.tour.stop)}}},
+              {"selected",
+               {{"count", cp.ordered_views.size()},
+                {"coverage", cp.cover.coverage},
+                {"stop", to_string(cp.cover.stop)},
+                {"views", views}}},
+              {"tour",
+               {{"seconds", cp.tour.tour.cost},
+                {"leg_seconds", cp.tour.tour.leg_costs},
+                {"nearest_neighbour_seconds", cp.nearest_neighbour.cost},
+                {"stop", to_string(cp.tour.stop)}}},
               {"paths", {{"legs", legs}, {"failed", cp.failed_legs}}},
-              {"cycle_time", {{"motion_seconds", cp.cycle.motion_seconds},
-                              {"capture_seconds", cp.cycle.capture_seconds},
-                              {"total_seconds", cp.cycle.total_seconds}}},
+              {"cycle_time",
+               {{"motion_seconds", cp.cycle.motion_seconds},
+                {"capture_seconds", cp.cycle.capture_seconds},
+                {"total_seconds", cp.cycle.total_seconds}}},
               {"programs", files},
-              {"timings", {{"reachability", cp.reach_seconds},
-                           {"cover", cp.cover_seconds},
-                           {"tour", cp.tour_seconds},
-                           {"paths", cp.path_seconds}}}};
+              {"timings",
+               {{"reachability", cp.reach_seconds},
+                {"cover", cp.cover_seconds},
+                {"tour", cp.tour_seconds},
+                {"paths", cp.path_seconds}}}};
 }
 
 }  // namespace
 
-int run_plan(const CommonOptions& common, const std::string& mesh_path, const PlanCommandOptions& p) {
+int run_plan(const CommonOptions& common, const std::string& mesh_path,
+             const PlanCommandOptions& p) {
   Progress progress(common.quiet);
   const ScannerModel scanner = scanner_by_name_or_file(common.sensor);
   const MeasurementSpec spec = measurement_spec(common, scanner);
@@ -354,11 +365,13 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                loaded.stats.area * 1e6);
   std::optional<Cell> cell;  // loaded before the planning, so a bad cell fails fast
   if (!p.cell.empty()) {
-    if (p.output.empty()) throw Error("--cell needs -o plan.json (the robot programs go beside it)");
+    if (p.output.empty())
+      throw Error("--cell needs -o plan.json (the robot programs go beside it)");
     cell = load_plan_cell(p.cell, loaded.mesh);
   }
   double sampling_seconds = 0;
-  const SurfacePoints pts = sample_points(common, loaded.mesh, spec.delta_max, progress, &sampling_seconds);
+  const SurfacePoints pts =
+      sample_points(common, loaded.mesh, spec.delta_max, progress, &sampling_seconds);
   const auto caster = make_embree_caster(loaded.mesh);
   const SimulationScene scene(pts, *caster);
   progress.say("planning with {} ...", p.method);
@@ -380,13 +393,14 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
     so.seed = common.seed;
     so.threads = common.threads;
     const ViewSelection sel = select_views(plan.candidates, loaded.stats.bounds, so);
-    progress.say("set cover: {} views for {:.1f} % (plain greedy: {}){}; tour {:.1f} s (nearest "
-                 "neighbour {:.1f} s)",
-                 sel.cover.views.size(), 100 * sel.cover.coverage, sel.greedy.views.size(),
-                 sel.exact ? fmt::format(", exact: {} ({}, bound {})", sel.exact->views.size(),
-                                         to_string(sel.exact->status), sel.exact->lower_bound)
-                           : std::string(),
-                 sel.tour.tour.cost, sel.nearest_neighbour.cost);
+    progress.say(
+        "set cover: {} views for {:.1f} % (plain greedy: {}){}; tour {:.1f} s (nearest "
+        "neighbour {:.1f} s)",
+        sel.cover.views.size(), 100 * sel.cover.coverage, sel.greedy.views.size(),
+        sel.exact ? fmt::format(", exact: {} ({}, bound {})", sel.exact->views.size(),
+                                to_string(sel.exact->status), sel.exact->lower_bound)
+                  : std::string(),
+        sel.tour.tour.cost, sel.nearest_neighbour.cost);
     const json s = selection_to_json(sel, plan.candidates);
     doc["selected"] = s["selected"];
     doc["tour"] = s["tour"];
@@ -401,11 +415,11 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
     summary.erase("viewpoints");
     print_json(summary);
   } else {
-    std::cout << fmt::format("{}: {} points, {} viewpoints simulated, C2 {:.3f} C4 {:.3f} C6 {:.3f} "
-                             "AUC {:.3f}, {:.3f} s\n",
-                             mesh_path, pts.size(), plan.candidates.views.size(), plan.evaluation.c2,
-                             plan.evaluation.c4, plan.evaluation.c6, plan.evaluation.auc,
-                             plan.timings.total);
+    std::cout << fmt::format(
+        "{}: {} points, {} viewpoints simulated, C2 {:.3f} C4 {:.3f} C6 {:.3f} "
+        "AUC {:.3f}, {:.3f} s\n",
+        mesh_path, pts.size(), plan.candidates.views.size(), plan.evaluation.c2, plan.evaluation.c4,
+        plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);
     if (doc.contains("selected")) {
       std::cout << fmt::format("selected {} views covering {:.2f} %, tour {:.1f} s\n",
                                doc["selected"]["count"].get<std::size_t>(),

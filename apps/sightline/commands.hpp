@@ -10,9 +10,9 @@
 namespace sightline::cli {
 
 struct CommonOptions {
-  std::string units = "mm";        ///< input units of mesh files
-  std::string fit;                 ///< "" = keep size; else a length, e.g. "200mm"
-  bool orient = false;             ///< repair inconsistent winding
+  std::string units = "mm";  ///< input units of mesh files
+  std::string fit;           ///< "" = keep size; else a length, e.g. "200mm"
+  bool orient = false;       ///< repair inconsistent winding
   int threads = 0;
   std::uint64_t seed = 1;
   bool json = false;
@@ -28,25 +28,25 @@ int run_simulate(const CommonOptions& common, const std::string& mesh, const std
 
 struct PlanCommandOptions {
   std::string method = "sparse";
-  double kappa = 0;    ///< 0 = default: 0.25 (synthetic benchmark), 0.2 with a cell (Table III)
-  double min_cov = 0;  ///< 0 = default: 15 (synthetic benchmark), 35 with a cell (Table III)
+  double kappa = 0;        ///< 0 = default: 0.25 (synthetic benchmark), 0.2 with a cell (Table III)
+  double min_cov = 0;      ///< 0 = default: 15 (synthetic benchmark), 35 with a cell (Table III)
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
-  int climb_rounds = 6;    ///< hill-climbing rounds per refined view
-  std::string depth_shift = "60mm";  ///< refinement shifts along the optical axis
+  int climb_rounds = 6;               ///< hill-climbing rounds per refined view
+  std::string depth_shift = "60mm";   ///< refinement shifts along the optical axis
   std::string refine_shift = "80mm";  ///< refinement shifts along the image axes
-  std::string refine_tilt = "15deg";   ///< refinement tilts about the image axes
+  std::string refine_tilt = "15deg";  ///< refinement tilts about the image axes
   int evaluation_views = 20;
-  double coverage = 0.9;   ///< eta_vis of the set cover; 0 = no selection (evaluation only)
+  double coverage = 0.9;  ///< eta_vis of the set cover; 0 = no selection (evaluation only)
   std::string scp_time = "10s";
   std::string tour_time = "10s";
   bool certify = false;
   std::string certify_time = "60s";
-  std::string cell;        ///< "" = no robot cell; else a bundled name or a cell YAML file
+  std::string cell;  ///< "" = no robot cell; else a bundled name or a cell YAML file
   std::string capture_time = "1s";
   std::string path_time = "5s";
-  std::string output;      ///< plan.json path ("" = none)
+  std::string output;  ///< plan.json path ("" = none)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan);
 

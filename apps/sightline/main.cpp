@@ -14,7 +14,8 @@ namespace {
 void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner_options) {
   cmd->add_flag("--json", c.json, "Print a machine-readable summary on stdout");
   cmd->add_flag("-q,--quiet", c.quiet, "No progress on stderr");
-  cmd->add_option("--threads", c.threads, "Worker threads (0 = all cores); results do not depend on it")
+  cmd->add_option("--threads", c.threads,
+                  "Worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", c.seed, "Seed of every randomized step");
   if (mesh_options) {
@@ -62,26 +63,33 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("-o,--output", plan.output, "Plan file (JSON, docs/plan-format.md)");
   plan_cmd->add_option("--method", plan.method, "Viewpoint generator")
       ->check(CLI::IsMember({"sparse", "offset-dof", "potential-field"}));
-  plan_cmd->add_option("--kappa", plan.kappa,
-                       "Fraction of points in the sparse subset (default 0.25; 0.2 with --cell)")
+  plan_cmd
+      ->add_option("--kappa", plan.kappa,
+                   "Fraction of points in the sparse subset (default 0.25; 0.2 with --cell)")
       ->check(CLI::Range(1e-6, 1.0));
-  plan_cmd->add_option("--min-cov", plan.min_cov,
-                       "Covers each sparse point needs, Algorithm 5 (default 15; 35 with --cell)")
+  plan_cmd
+      ->add_option("--min-cov", plan.min_cov,
+                   "Covers each sparse point needs, Algorithm 5 (default 15; 35 with --cell)")
       ->check(CLI::Range(1.0, 1e6));
   plan_cmd->add_option("--delta-d", plan.delta_d, "Spatial bin size (default: eq. 3)");
-  plan_cmd->add_option("--delta-beta", plan.delta_beta, "Orientation bin size (default: min FOV / 4)");
-  plan_cmd->add_option("--refine", plan.refine_steps,
-                       "Greedy views refined by pose perturbation (0 = off, the paper's method)")
+  plan_cmd->add_option("--delta-beta", plan.delta_beta,
+                       "Orientation bin size (default: min FOV / 4)");
+  plan_cmd
+      ->add_option("--refine", plan.refine_steps,
+                   "Greedy views refined by pose perturbation (0 = off, the paper's method)")
       ->check(CLI::NonNegativeNumber);
-  plan_cmd->add_option("--climb", plan.climb_rounds,
-                       "Hill-climbing rounds per refined view (perturbations halve each round)")
+  plan_cmd
+      ->add_option("--climb", plan.climb_rounds,
+                   "Hill-climbing rounds per refined view (perturbations halve each round)")
       ->check(CLI::NonNegativeNumber);
   plan_cmd->add_option("--depth-shift", plan.depth_shift,
                        "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
-  plan_cmd->add_option("--refine-shift", plan.refine_shift, "Refinement shifts along the image axes");
+  plan_cmd->add_option("--refine-shift", plan.refine_shift,
+                       "Refinement shifts along the image axes");
   plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
-  plan_cmd->add_option("--coverage", plan.coverage,
-                       "Coverage target of the set cover, eta_vis (0 = skip selection and tour)")
+  plan_cmd
+      ->add_option("--coverage", plan.coverage,
+                   "Coverage target of the set cover, eta_vis (0 = skip selection and tour)")
       ->check(CLI::Range(0.0, 1.0));
   plan_cmd->add_option("--scp-time", plan.scp_time, "Time limit of the set cover search (t_scp)");
   plan_cmd->add_option("--tour-time", plan.tour_time, "Time limit of the tour search (t_rtsp)");
@@ -103,10 +111,12 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--only", bench.only_models, "Model file names to keep (default: all)")
       ->delimiter(',');
   bench_cmd->add_option("--methods", bench.methods, "Methods, comma separated")->delimiter(',');
-  bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")
+      ->check(CLI::PositiveNumber);
   bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
-  bench_cmd->add_option("--climb", bench.plan.climb_rounds, "Hill-climbing rounds per refined view");
+  bench_cmd->add_option("--climb", bench.plan.climb_rounds,
+                        "Hill-climbing rounds per refined view");
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");
@@ -114,7 +124,8 @@ int main(int argc, char** argv) {
 
   std::string shape = "cup";
   auto* example = app.add_subcommand("example", "Write a generated example part (mm)");
-  example->add_option("--shape", shape, "Shape")->check(CLI::IsMember({"cup", "sphere", "cavity-box"}));
+  example->add_option("--shape", shape, "Shape")
+      ->check(CLI::IsMember({"cup", "sphere", "cavity-box"}));
   example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
 
   try {

@@ -38,15 +38,18 @@ struct Canvas {
       rect(x - thick / 2, y - thick / 2, x - thick / 2 + thick, y - thick / 2 + thick, c);
     }
   }
-  void text(int x, int y, const std::string& s, int scale = 2, std::array<std::uint8_t, 3> c = {0, 0, 0}) {
+  void text(int x, int y, const std::string& s, int scale = 2,
+            std::array<std::uint8_t, 3> c = {0, 0, 0}) {
     static char buffer[99999];
-    const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s.c_str()), nullptr, buffer, sizeof buffer);
+    const int quads =
+        stb_easy_font_print(0, 0, const_cast<char*>(s.c_str()), nullptr, buffer, sizeof buffer);
     const float* v = reinterpret_cast<const float*>(buffer);
     for (int q = 0; q < quads; ++q) {
       const float* p = v + q * 16;  // 4 vertices x (x, y, z, colour)
       const int x0 = int(p[0] * scale), y0 = int(p[1] * scale);
       const int x1 = int(p[8] * scale), y1 = int(p[9] * scale);
-      rect(x + std::min(x0, x1), y + std::min(y0, y1), x + std::max(x0, x1), y + std::max(y0, y1), c);
+      rect(x + std::min(x0, x1), y + std::min(y0, y1), x + std::max(x0, x1), y + std::max(y0, y1),
+           c);
     }
   }
 };
@@ -115,7 +118,8 @@ void write_curves_png(const std::string& path, const BenchTable& table,
   if (!stbi_write_png_to_func(append, &bytes, W, H, 3, cv.rgb.data(), W * 3)) {
     throw std::runtime_error(path + ": PNG encoding failed");
   }
-  io::write_file_atomically(path, [&](std::ostream& out) { out << bytes; }, true);
+  io::write_file_atomically(
+      path, [&](std::ostream& out) { out << bytes; }, true);
 }
 
 }  // namespace sightline::cli

@@ -23,7 +23,8 @@ double mean(const std::vector<double>& v) {
 }  // namespace
 
 json evaluation_json(const CoverageEvaluation& e) {
-  return json{{"coverage_curve", e.curve}, {"c2", e.c2}, {"c4", e.c4}, {"c6", e.c6}, {"auc", e.auc}};
+  return json{
+      {"coverage_curve", e.curve}, {"c2", e.c2}, {"c4", e.c4}, {"c6", e.c6}, {"auc", e.auc}};
 }
 
 json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
@@ -58,7 +59,8 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
     vps.push_back(std::move(v));
   }
   doc["viewpoints"] = std::move(vps);
-  doc["greedy"] = {{"sequence", plan.greedy.views}, {"gains", plan.greedy.gains},
+  doc["greedy"] = {{"sequence", plan.greedy.views},
+                   {"gains", plan.greedy.gains},
                    {"coverage", plan.greedy.curve}};
   doc["evaluation"] = evaluation_json(plan.evaluation);
   json stats = {{"viewpoints_simulated", plan.candidates.views.size()},
@@ -66,18 +68,22 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
                 {"union_coverage", a.total_coverage()}};
   if (o.method == ViewMethod::kSparse) {
     const auto& s = plan.sparse_stats;
-    stats["sparse"] = {{"sparse_points", s.sparse_points}, {"axes_sampled", s.axes_sampled},
-                       {"axes_kept", s.axes_kept},         {"position_bins", s.position_bins},
-                       {"centroids", s.centroids},         {"binned_nnz", s.binned_nnz},
+    stats["sparse"] = {{"sparse_points", s.sparse_points},
+                       {"axes_sampled", s.axes_sampled},
+                       {"axes_kept", s.axes_kept},
+                       {"position_bins", s.position_bins},
+                       {"centroids", s.centroids},
+                       {"binned_nnz", s.binned_nnz},
                        {"extrapolated_nnz", s.extrapolated_nnz}};
     const auto& it = plan.sampling_stats;
-    stats["selection"] = {{"iterations", it.iterations},
-                          {"views_simulated", it.views_simulated},
-                          {"stop", it.stop == SamplingStopReason::kNothingPicked ? "nothing picked"
-                                                                                 : "iteration limit"}};
+    stats["selection"] = {
+        {"iterations", it.iterations},
+        {"views_simulated", it.views_simulated},
+        {"stop",
+         it.stop == SamplingStopReason::kNothingPicked ? "nothing picked" : "iteration limit"}};
     const auto& r = plan.refinement_stats;
-    stats["refinement"] = {{"steps", r.steps}, {"views_simulated", r.views_simulated},
-                           {"improved", r.improved}};
+    stats["refinement"] = {
+        {"steps", r.steps}, {"views_simulated", r.views_simulated}, {"improved", r.improved}};
   } else {
     stats["baseline"] = {{"requested_views", plan.baseline_requested},
                          {"decimated_faces", plan.decimated_faces}};
@@ -103,20 +109,19 @@ json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates)
   json doc = {{"views", std::move(views)},
               {"count", s.cover.views.size()},
               {"coverage", s.cover.coverage},
-              {"target", double(s.cover.required) / std::max<std::size_t>(1, candidates.visibility.num_points())},
+              {"target", double(s.cover.required) /
+                             std::max<std::size_t>(1, candidates.visibility.num_points())},
               {"best_achievable", s.cover.best_achievable},
               {"stop", to_string(s.cover.stop)},
               {"iterations", s.cover.iterations},
               {"seconds", s.cover.seconds},
-              {"greedy_baseline", {{"count", s.greedy.views.size()},
-                                   {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}}}};
+              {"greedy_baseline",
+               {{"count", s.greedy.views.size()},
+                {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}}}};
   if (s.exact) {
-    doc["exact"] = {{"status", to_string(s.exact->status)},
-                    {"count", s.exact->views.size()},
-                    {"lower_bound", s.exact->lower_bound},
-                    {"coverage", s.exact->coverage},
-                    {"merged_rows", s.exact->merged_rows},
-                    {"seconds", s.exact->seconds}};
+    doc["exact"] = {{"status", to_string(s.exact->status)}, {"count", s.exact->views.size()},
+                    {"lower_bound", s.exact->lower_bound},  {"coverage", s.exact->coverage},
+                    {"merged_rows", s.exact->merged_rows},  {"seconds", s.exact->seconds}};
   }
   json tour = {{"cost_model", "task space: max(|dp| / linear_speed, angle / angular_speed)"},
                {"home", pose_json(s.home)},
@@ -141,10 +146,10 @@ std::string bench_markdown(const BenchTable& table, const std::vector<std::strin
     std::vector<double> BenchCell::*field;
     const char* fmt;
   };
-  const Metric metrics[] = {{"C2", &BenchCell::c2, "{:.3f}"}, {"C4", &BenchCell::c4, "{:.3f}"},
-                            {"C6", &BenchCell::c6, "{:.3f}"}, {"AUC", &BenchCell::auc, "{:.3f}"},
-                            {"T (s)", &BenchCell::seconds, "{:.3f}"},
-                            {"views", &BenchCell::views, "{:.0f}"}};
+  const Metric metrics[] = {
+      {"C2", &BenchCell::c2, "{:.3f}"},         {"C4", &BenchCell::c4, "{:.3f}"},
+      {"C6", &BenchCell::c6, "{:.3f}"},         {"AUC", &BenchCell::auc, "{:.3f}"},
+      {"T (s)", &BenchCell::seconds, "{:.3f}"}, {"views", &BenchCell::views, "{:.0f}"}};
   for (const auto& method : methods) {
     if (!table.count(method)) continue;
     for (const auto& metric : metrics) {
@@ -162,12 +167,14 @@ std::string bench_markdown(const BenchTable& table, const std::vector<std::strin
         total += v;
         ++n;
       }
-      md += " " + (n ? fmt::format(fmt::runtime(metric.fmt), total / n) : std::string("-")) + " |\n";
+      md +=
+          " " + (n ? fmt::format(fmt::runtime(metric.fmt), total / n) : std::string("-")) + " |\n";
     }
   }
-  md += fmt::format("\nMeans over {} run(s) (seeds 1..{}). T: seconds, everything but surface "
-                    "sampling. views: viewpoints simulated.\n",
-                    runs, runs);
+  md += fmt::format(
+      "\nMeans over {} run(s) (seeds 1..{}). T: seconds, everything but surface "
+      "sampling. views: viewpoints simulated.\n",
+      runs, runs);
   return md;
 }
 

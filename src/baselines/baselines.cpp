@@ -27,8 +27,9 @@ struct PointCloudAdaptor {
     return false;
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, PointCloudAdaptor>, PointCloudAdaptor, 3, std::uint32_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloudAdaptor>,
+                                        PointCloudAdaptor, 3, std::uint32_t>;
 
 std::size_t requested_views(const TriangleMesh& mesh, const MeasurementSpec& spec,
                             const BaselineOptions& options) {
@@ -94,7 +95,8 @@ BaselineViews potential_field_views(const TriangleMesh& mesh, const SurfacePoint
   // volume when its nearest surface point is between z_n and z_f away and it lies on the outer
   // side of that point's tangent plane. Seeded per attempt index, so thread-independent.
   BoundingBox box = mesh.bounds();
-  const Vec3 lo = box.min - Vec3::Constant(f.z_far), span = box.size() + Vec3::Constant(2 * f.z_far);
+  const Vec3 lo = box.min - Vec3::Constant(f.z_far),
+             span = box.size() + Vec3::Constant(2 * f.z_far);
   std::vector<Vec3> origins;
   std::size_t attempt = 0;
   const std::size_t max_attempts = out.requested * 2000;

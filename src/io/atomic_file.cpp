@@ -14,10 +14,15 @@ void write_file_atomically(const std::filesystem::path& path,
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    throw Error(with_file(path.string(), "cannot write: directory '" + dir.string() + "' does not exist"));
+    throw Error(
+        with_file(path.string(), "cannot write: directory '" + dir.string() + "' does not exist"));
   }
   std::random_device rd;
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(rd()));
+  std::string tmp_name = ".";  // built piecewise: GCC 12 warns (-Wrestrict) on "lit" + string
+  tmp_name += path.filename().string();
+  tmp_name += ".tmp";
+  tmp_name += std::to_string(rd());
+  const fs::path tmp = dir / tmp_name;
   try {
     std::ofstream out(tmp, binary ? std::ios::binary | std::ios::out : std::ios::out);
     if (!out) throw Error(with_file(path.string(), "cannot open for writing"));

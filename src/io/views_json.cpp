@@ -51,7 +51,8 @@ std::vector<Pose> read_views_json(const std::filesystem::path& path) {
     const auto q = read_numbers(v["orientation"], 4, where + ".orientation", file);
     const Quat quat(q[3], q[0], q[1], q[2]);
     if (std::abs(quat.norm() - 1.0) > 0.1) {
-      throw Error(with_file(file, where + ".orientation is not a unit quaternion [qx, qy, qz, qw]"));
+      throw Error(
+          with_file(file, where + ".orientation is not a unit quaternion [qx, qy, qz, qw]"));
     }
     views.emplace_back(Vec3(p[0], p[1], p[2]), quat);
     ++i;

@@ -1,7 +1,7 @@
 #include "sightline/planner/cell_plan.hpp"
 
-#include <chrono>
 #include <fmt/core.h>
+#include <chrono>
 #include <limits>
 
 #include "sightline/core/error.hpp"
@@ -48,8 +48,9 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   plan.reachable = plan.reachable_views.size();
   plan.reach_seconds = seconds_since(t0);
   if (plan.reachable == 0) {
-    throw Error(fmt::format("no plan: none of the {} simulated viewpoints is reachable in cell '{}'",
-                            plan.candidates, cell.name));
+    throw Error(
+        fmt::format("no plan: none of the {} simulated viewpoints is reachable in cell '{}'",
+                    plan.candidates, cell.name));
   }
   const VisibilityMatrix reachable = candidates.visibility.select_columns(plan.reachable_views);
   plan.coverage_reachable = reachable.total_coverage();
@@ -65,8 +66,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     throw Error(fmt::format(
         "no plan: {} of {} viewpoints are unreachable in cell '{}'; the reachable ones cover "
         "{:.2f} % of the surface, below the {:.1f} % target (all together: {:.2f} %)",
-        plan.candidates - plan.reachable, plan.candidates, cell.name,
-        100 * plan.coverage_reachable, 100 * co.coverage_target, 100 * plan.coverage_all));
+        plan.candidates - plan.reachable, plan.candidates, cell.name, 100 * plan.coverage_reachable,
+        100 * co.coverage_target, 100 * plan.coverage_all));
   }
 
   // Clustered robot tour over the configuration clusters.

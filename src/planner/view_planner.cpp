@@ -15,9 +15,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 const char* to_string(ViewMethod method) {
   switch (method) {
-    case ViewMethod::kSparse: return "sparse";
-    case ViewMethod::kOffsetDof: return "offset-dof";
-    case ViewMethod::kPotentialField: return "potential-field";
+    case ViewMethod::kSparse:
+      return "sparse";
+    case ViewMethod::kOffsetDof:
+      return "offset-dof";
+    case ViewMethod::kPotentialField:
+      return "potential-field";
   }
   return "?";
 }

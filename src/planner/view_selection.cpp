@@ -1,8 +1,8 @@
 #include "sightline/planner/view_selection.hpp"
 
+#include <fmt/core.h>
 #include <chrono>
 #include <cmath>
-#include <fmt/core.h>
 
 #include "sightline/core/error.hpp"
 

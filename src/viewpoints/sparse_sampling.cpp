@@ -110,7 +110,8 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
 std::string RefinementOptions::validate() const {
   if (steps < 0) return "refinement steps must be >= 0";
   if (!(shift >= 0) || !std::isfinite(shift)) return "refinement shift must be >= 0";
-  if (!(depth_shift >= 0) || !std::isfinite(depth_shift)) return "refinement depth shift must be >= 0";
+  if (!(depth_shift >= 0) || !std::isfinite(depth_shift))
+    return "refinement depth shift must be >= 0";
   if (climb_rounds < 0) return "climb rounds must be >= 0";
   if (!(sample_fraction > 0 && sample_fraction <= 1)) return "sample fraction must be in (0, 1]";
   if (!(climb_scale > 0 && climb_scale <= 1)) return "climb scale must be in (0, 1]";
@@ -156,7 +157,8 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   const std::size_t m = candidates.visibility.num_points();
   std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1), scored(m, 1);
   if (options.sample_fraction < 1) {
-    const auto threshold = static_cast<std::uint64_t>(options.sample_fraction * 18446744073709551615.0);
+    const auto threshold =
+        static_cast<std::uint64_t>(options.sample_fraction * 18446744073709551615.0);
     for (std::size_t i = 0; i < m; ++i) scored[i] = derive_seed(options.seed, i) <= threshold;
   }
   SimulationOptions sim_options;
@@ -198,7 +200,8 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
       }
       if (winner == perturbed.size()) break;  // a local optimum at this scale
       chosen_pose = perturbed[winner];
-      SimulationResult full = simulate_views(scene, scanner, std::vector<Pose>{chosen_pose}, sim_options);
+      SimulationResult full =
+          simulate_views(scene, scanner, std::vector<Pose>{chosen_pose}, sim_options);
       st.rays_cast += full.rays_cast;
       ++st.views_simulated;
       chosen = candidates.views.size();

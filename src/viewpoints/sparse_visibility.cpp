@@ -25,7 +25,7 @@ struct Axis {
   AxisKey key;
   std::uint32_t point;  // local index in P_sp
   Vec3 origin;
-  Vec3 direction;       // unit, from the point towards the origin
+  Vec3 direction;  // unit, from the point towards the origin
 };
 
 }  // namespace
@@ -33,16 +33,20 @@ struct Axis {
 std::string SparseVisibilityOptions::validate() const {
   if (!(kappa > 0.0 && kappa <= 1.0)) return "kappa must be in (0, 1]";
   if (!(delta_d >= 0.0) || !std::isfinite(delta_d)) return "delta_d must be >= 0 (0 = automatic)";
-  if (!(delta_beta >= 0.0) || !(delta_beta < kPi)) return "delta_beta must be in [0, pi) (0 = automatic)";
+  if (!(delta_beta >= 0.0) || !(delta_beta < kPi))
+    return "delta_beta must be in [0, pi) (0 = automatic)";
   return {};
 }
 
 double default_delta_d(const Frustum& f) {
-  return ((f.z_far + f.z_near) / 2.0 * (std::tan(f.fov_x) + std::tan(f.fov_y)) + f.z_far - f.z_near) /
+  return ((f.z_far + f.z_near) / 2.0 * (std::tan(f.fov_x) + std::tan(f.fov_y)) + f.z_far -
+          f.z_near) /
          3.0;
 }
 
-double default_delta_beta(const Frustum& f) { return std::min(f.fov_x, f.fov_y) / 4.0; }
+double default_delta_beta(const Frustum& f) {
+  return std::min(f.fov_x, f.fov_y) / 4.0;
+}
 
 AxisKey axis_key(const Vec3& origin, const Vec3& axis, double delta_d, double delta_beta) {
   const double lat = std::asin(std::clamp(axis.z(), -1.0, 1.0));  // [-pi/2, pi/2]
@@ -92,7 +96,8 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
     ring_count.push_back(
         i == 0 ? 1 : std::max(1, int(std::lround(2 * kPi * r_mid * std::sin(polar) / st.delta_d))));
   }
-  const std::size_t per_point = std::accumulate(ring_count.begin(), ring_count.end(), std::size_t{0});
+  const std::size_t per_point =
+      std::accumulate(ring_count.begin(), ring_count.end(), std::size_t{0});
   std::vector<Vec3> origins(m_sp * per_point), targets(m_sp * per_point), dirs(m_sp * per_point);
   parallel_for(m_sp, options.threads, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -153,7 +158,8 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
     while (e < axes.size() && axes[e].key == axes[a].key) {
       sum_r += axes[e].origin;
       sum_k += axes[e].direction;
-      if (rows.size() == col_ptr.back() || rows.back() != axes[e].point) rows.push_back(axes[e].point);
+      if (rows.size() == col_ptr.back() || rows.back() != axes[e].point)
+        rows.push_back(axes[e].point);
       ++e;
     }
     col_ptr.push_back(rows.size());

@@ -240,7 +240,10 @@ class ViewSimulator {
  public:
   ViewSimulator(const SimulationScene::Impl& scene, const ScannerModel& scanner,
                 const MeasurementSpec& spec, std::span<const std::uint8_t> mask)
-      : scene_(scene), scanner_(scanner), spec_(spec), mask_(mask),
+      : scene_(scene),
+        scanner_(scanner),
+        spec_(spec),
+        mask_(mask),
         sphere_(required_sphere(scanner)) {}
 
   void run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,

@@ -2,12 +2,12 @@
 // output, machine-readable summaries.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
@@ -25,8 +25,9 @@ struct CliRun {
 CliRun run(const std::string& args) {
   static int counter = 0;
   // Unique per process too: ctest runs the tests of this binary in parallel processes.
-  const fs::path err_file = fs::temp_directory_path() / ("sightline_cli_err_" + std::to_string(::getpid()) +
-                                                         "_" + std::to_string(counter++));
+  const fs::path err_file =
+      fs::temp_directory_path() /
+      ("sightline_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
   CliRun r{};
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -80,9 +81,7 @@ TEST_F(Cli, InspectJsonMatchesGeometry) {
 }
 
 TEST_F(Cli, BadMeshGivesOneLineErrorNamingTheFile) {
-  {
-    std::ofstream(p("empty.stl"));
-  }
+  { std::ofstream(p("empty.stl")); }
   {
     std::ofstream f(p("nan.obj"));
     f << "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n";
@@ -123,7 +122,8 @@ TEST_F(Cli, SimulateViewsFile) {
     std::ofstream f(p("views.json"));
     f << R"({"views": [{"position": [0, 0, 0.475], "orientation": [1, 0, 0, 0]}]})";
   }
-  const CliRun r = run("simulate " + p("cup.ply") + " --views " + p("views.json") + " --delta 3mm --json -q");
+  const CliRun r =
+      run("simulate " + p("cup.ply") + " --views " + p("views.json") + " --delta 3mm --json -q");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["views"].size(), 1u);
@@ -153,7 +153,8 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   EXPECT_NEAR(j["evaluation"]["auc"].get<double>(), sum / 20, 1e-12);
   EXPECT_EQ(j["evaluation"]["c6"], curve[5]);
   // Every greedy index names a viewpoint.
-  for (const auto& g : j["greedy"]["sequence"]) EXPECT_LT(g.get<std::size_t>(), j["viewpoints"].size());
+  for (const auto& g : j["greedy"]["sequence"])
+    EXPECT_LT(g.get<std::size_t>(), j["viewpoints"].size());
   // An impossible spec: finer than the sensor resolves: error, no file.
   const CliRun bad = run("plan " + p("cup.ply") + " --delta 0.01mm -o " + p("none.json"));
   EXPECT_NE(bad.code, 0);
@@ -162,8 +163,9 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
 }
 
 TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
-  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell abb-dual --scp-time 2s --tour-time 2s -o " +
-                       p("plan.json") + " -q");
+  const CliRun r =
+      run("plan " + p("cup.ply") + " --delta 3mm --cell abb-dual --scp-time 2s --tour-time 2s -o " +
+          p("plan.json") + " -q");
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(p("plan.json"));
   const auto j = nlohmann::json::parse(in);
@@ -180,7 +182,9 @@ TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
   std::ifstream mod(p("T_ROB1.mod"));
   const std::string text((std::istreambuf_iterator<char>(mod)), {});
   std::size_t moves = 0;
-  for (std::size_t at = text.find("MoveAbsJ"); at != std::string::npos; at = text.find("MoveAbsJ", at + 1)) ++moves;
+  for (std::size_t at = text.find("MoveAbsJ"); at != std::string::npos;
+       at = text.find("MoveAbsJ", at + 1))
+    ++moves;
   EXPECT_EQ(moves, waypoints);
 }
 
@@ -189,8 +193,8 @@ TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
     std::ofstream f(p("bad_cell.yaml"));
     f << "name: broken\nrobots:\n  - name: arm\n    urdf: missing.urdf\n    opw: irb6700_235_265\n";
   }
-  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell " + p("bad_cell.yaml") + " -q -o " +
-                       p("none.json"));
+  const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell " + p("bad_cell.yaml") +
+                       " -q -o " + p("none.json"));
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("bad_cell.yaml"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -23,7 +23,8 @@ TEST(CellPlan, SphereInAbbDual) {
   vo.spec.delta_max = 0.003;
   const ViewPlan views = plan_views(part, scene, ScannerModel::gocator3520(), vo);
 
-  const Cell cell = cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
+  const Cell cell =
+      cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
   const CollisionWorld world(cell);
   CellPlanOptions co;
   co.cover.coverage_target = 0.8;
@@ -58,9 +59,10 @@ TEST(CellPlan, SphereInAbbDual) {
     EXPECT_EQ(w.back(), goal);
   }
   // Cycle time = motion + one capture per view.
-  EXPECT_NEAR(plan.cycle.capture_seconds, co.timing.capture_time * double(plan.ordered_views.size()),
+  EXPECT_NEAR(plan.cycle.capture_seconds,
+              co.timing.capture_time * double(plan.ordered_views.size()), 1e-9);
+  EXPECT_NEAR(plan.cycle.total_seconds, plan.cycle.motion_seconds + plan.cycle.capture_seconds,
               1e-9);
-  EXPECT_NEAR(plan.cycle.total_seconds, plan.cycle.motion_seconds + plan.cycle.capture_seconds, 1e-9);
   // The tour is no worse than the nearest-neighbour baseline.
   EXPECT_LE(plan.tour.tour.cost, plan.nearest_neighbour.cost + 1e-9);
 }
@@ -78,7 +80,8 @@ TEST(CellPlan, UnreachableTargetIsReported) {
   ViewPlan views = plan_views(part, scene, ScannerModel::gocator3520(), vo);
   // Move every candidate 5 m away: nothing is reachable.
   for (Pose& v : views.candidates.views) v.position += Vec3(5, 0, 0);
-  const Cell cell = cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
+  const Cell cell =
+      cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
   const CollisionWorld world(cell);
   try {
     (void)plan_in_cell(world, views.candidates, CellPlanOptions{});

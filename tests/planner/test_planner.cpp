@@ -83,7 +83,8 @@ TEST(SparsePlanner, SameSeedSamePlanAnyThreadCount) {
   ASSERT_EQ(a.candidates.views.size(), b.candidates.views.size());
   for (std::size_t j = 0; j < a.candidates.views.size(); ++j) {
     EXPECT_EQ(a.candidates.views[j].position, b.candidates.views[j].position);
-    EXPECT_EQ(a.candidates.views[j].orientation.coeffs(), b.candidates.views[j].orientation.coeffs());
+    EXPECT_EQ(a.candidates.views[j].orientation.coeffs(),
+              b.candidates.views[j].orientation.coeffs());
   }
   EXPECT_EQ(a.greedy.views, b.greedy.views);
 }

@@ -35,7 +35,8 @@ TEST(Refinement, PerturbationsAreShiftsRollsAndTiltsOfTheView) {
     const Pose& r = p[6 + k];
     EXPECT_LT((r.position - view.position).norm(), 1e-12);
     EXPECT_LT((r.z_axis() - z).norm(), 1e-12);
-    EXPECT_NEAR(r.orientation.angularDistance(view.orientation), std::abs(rolls[k]) * M_PI / 180, 1e-9);
+    EXPECT_NEAR(r.orientation.angularDistance(view.orientation), std::abs(rolls[k]) * M_PI / 180,
+                1e-9);
   }
   // Tilts: the middle of the depth of field stays put, the axis turns by 15 deg.
   const Vec3 mid = view.apply(Vec3(0, 0, 0.355));
@@ -53,8 +54,9 @@ TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
   const auto caster = make_embree_caster(cup);
   const SimulationScene scene(pts, *caster);
   const ScannerModel scanner = ScannerModel::gocator3520();
-  std::vector<Pose> views = {pose_looking_along(Vec3(0, 0, 0.475), Vec3(0, 0, -1)),
-                             pose_looking_along(Vec3(0.3, 0, 0.25), Vec3(-1, 0, -0.5).normalized())};
+  std::vector<Pose> views = {
+      pose_looking_along(Vec3(0, 0, 0.475), Vec3(0, 0, -1)),
+      pose_looking_along(Vec3(0.3, 0, 0.25), Vec3(-1, 0, -0.5).normalized())};
   std::vector<std::uint8_t> mask(pts.size());
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (i % 3) == 0;
   SimulationOptions full, masked;

@@ -96,8 +96,8 @@ TEST(SparseVisibility, CentroidOfASharedBinIsTheMean) {
   SparseVisibilityOptions o;
   o.kappa = 1.0;
   o.extrapolate = false;
-  const SparseVisibility sv =
-      build_sparse_visibility(two_points(), *caster, ScannerModel::gocator3520(), MeasurementSpec{}, o);
+  const SparseVisibility sv = build_sparse_visibility(
+      two_points(), *caster, ScannerModel::gocator3520(), MeasurementSpec{}, o);
   // The two normal-direction axes (origins 1 mm apart, same direction) share one bin.
   int shared = 0;
   for (std::size_t j = 0; j < sv.binned.num_views(); ++j) {

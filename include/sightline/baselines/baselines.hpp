@@ -27,9 +27,9 @@ struct BaselineOptions {
 };
 
 struct BaselineViews {
-  std::vector<Pose> views;            ///< T_part_scanner
-  std::size_t requested = 0;          ///< n_cams
-  std::size_t decimated_faces = 0;    ///< faces left by vtkDecimatePro
+  std::vector<Pose> views;          ///< T_part_scanner
+  std::size_t requested = 0;        ///< n_cams
+  std::size_t decimated_faces = 0;  ///< faces left by vtkDecimatePro
   double decimation_seconds = 0.0;
   double sampling_seconds = 0.0;
 };

@@ -21,7 +21,8 @@ struct Pose {
 
   Pose() = default;
   Pose(const Vec3& p, const Quat& q) : position(p), orientation(q.normalized()) {}
-  explicit Pose(const Iso3& t) : position(t.translation()), orientation(Quat(t.linear()).normalized()) {}
+  explicit Pose(const Iso3& t)
+      : position(t.translation()), orientation(Quat(t.linear()).normalized()) {}
 
   [[nodiscard]] Mat3 rotation() const { return orientation.toRotationMatrix(); }
   [[nodiscard]] Iso3 isometry() const {

@@ -31,8 +31,8 @@ using Rng = std::mt19937_64;
 /// Uniform integer in [0, n) (n > 0), portable across standard libraries.
 [[nodiscard]] inline std::uint64_t uniform_index(Rng& rng, std::uint64_t n) {
   // Lemire's nearly divisionless method would be faster; rejection keeps it exact and simple.
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % n;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t r;
   do {
     r = rng();

@@ -10,9 +10,13 @@ namespace sightline {
 enum class LengthUnit { kMetre, kMillimetre };
 
 double parse_length(const std::string& text, LengthUnit default_unit = LengthUnit::kMillimetre);
-double parse_angle(const std::string& text);  // bare numbers are degrees
+double parse_angle(const std::string& text);     // bare numbers are degrees
 double parse_duration(const std::string& text);  // "10s", "500ms", "2min"; bare = seconds
-constexpr double deg2rad(double d) { return d * 3.14159265358979323846 / 180.0; }
-constexpr double rad2deg(double r) { return r * 180.0 / 3.14159265358979323846; }
+constexpr double deg2rad(double d) {
+  return d * 3.14159265358979323846 / 180.0;
+}
+constexpr double rad2deg(double r) {
+  return r * 180.0 / 3.14159265358979323846;
+}
 
 }  // namespace sightline

@@ -10,11 +10,11 @@
 namespace sightline::io {
 
 struct ProgramWaypoint {
-  std::vector<double> joints;  // rad, exactly 6 axes
-  bool capture = false;        // the robot stops here (fine) and the scanner captures
+  std::vector<double> joints;    // rad, exactly 6 axes
+  bool capture = false;          // the robot stops here (fine) and the scanner captures
   std::vector<double> external;  // rad, external axes (e.g. a turntable) driven by this task:
                                  // written as eax_a.. in degrees (at most 6; others 9E9)
-  double time = 0.0;           // s from the program start (only written to the CSV)
+  double time = 0.0;             // s from the program start (only written to the CSV)
 };
 
 /// One robot's program: a list of legs (e.g. the path to each view), each a list of waypoints.

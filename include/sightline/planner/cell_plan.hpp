@@ -18,11 +18,11 @@
 namespace sightline {
 
 struct CellPlanOptions {
-  ReachabilityOptions reach;            ///< up to 8 configurations per viewpoint, 64 samples
-  SetCoverOptions cover;                ///< eta_vis 0.9, t_scp 10 s (Table III)
-  TourOptions tour;                     ///< t_rtsp 10 s, g 2, k 4 (Table III)
-  motion::PathPlannerOptions paths;     ///< resolution 0.01 rad, 5 s per leg
-  motion::TimingOptions timing;         ///< 1 s capture per view
+  ReachabilityOptions reach;         ///< up to 8 configurations per viewpoint, 64 samples
+  SetCoverOptions cover;             ///< eta_vis 0.9, t_scp 10 s (Table III)
+  TourOptions tour;                  ///< t_rtsp 10 s, g 2, k 4 (Table III)
+  motion::PathPlannerOptions paths;  ///< resolution 0.01 rad, 5 s per leg
+  motion::TimingOptions timing;      ///< 1 s capture per view
   std::uint64_t seed = 1;
   int threads = 0;
   [[nodiscard]] std::string validate() const;
@@ -31,23 +31,23 @@ struct CellPlanOptions {
 struct CellLeg {
   std::size_t from_view = 0, to_view = 0;  ///< candidate indices; SIZE_MAX = home
   motion::JointPath path;
-  bool valid = false;                      ///< every segment re-checked densely
-  std::string problem;                     ///< why not solved or not valid
+  bool valid = false;   ///< every segment re-checked densely
+  std::string problem;  ///< why not solved or not valid
 };
 
 struct CellPlan {
   std::size_t candidates = 0;
-  std::size_t reachable = 0;                 ///< candidates with a valid configuration
-  double coverage_all = 0;                   ///< union coverage of all candidates
-  double coverage_reachable = 0;             ///< union coverage of the reachable ones
+  std::size_t reachable = 0;      ///< candidates with a valid configuration
+  double coverage_all = 0;        ///< union coverage of all candidates
+  double coverage_reachable = 0;  ///< union coverage of the reachable ones
   ReachabilityStats reach_totals;
-  SetCoverResult cover;                      ///< columns index `reachable_views`
-  std::vector<std::size_t> reachable_views;  ///< candidate index of each reachable column
-  std::vector<std::size_t> ordered_views;    ///< selected candidates in tour order
+  SetCoverResult cover;                           ///< columns index `reachable_views`
+  std::vector<std::size_t> reachable_views;       ///< candidate index of each reachable column
+  std::vector<std::size_t> ordered_views;         ///< selected candidates in tour order
   std::vector<CellConfiguration> configurations;  ///< chosen configuration per ordered view
-  TourResult tour;                           ///< robot-time tour (cost in s)
-  Tour nearest_neighbour;                    ///< baseline tour
-  std::vector<CellLeg> legs;                 ///< home -> v1 -> ... -> vn -> home
+  TourResult tour;                                ///< robot-time tour (cost in s)
+  Tour nearest_neighbour;                         ///< baseline tour
+  std::vector<CellLeg> legs;                      ///< home -> v1 -> ... -> vn -> home
   std::size_t failed_legs = 0;
   motion::CycleTime cycle;
   double reach_seconds = 0, cover_seconds = 0, tour_seconds = 0, path_seconds = 0;

@@ -17,26 +17,26 @@
 namespace sightline {
 
 struct ViewSelectionOptions {
-  SetCoverOptions cover;           ///< eta_vis 0.9, t_scp 10 s, g 2, k 4 (Table III)
-  bool certify = false;            ///< also solve the exact integer program (CBC)
-  double certify_time_limit = 60;  ///< s, for CBC
-  TourOptions tour;                ///< t_rtsp 10 s, g 2, k 4 (Table III)
-  double linear_speed = 0.25;      ///< m/s, task-space tour without a cell
+  SetCoverOptions cover;                      ///< eta_vis 0.9, t_scp 10 s, g 2, k 4 (Table III)
+  bool certify = false;                       ///< also solve the exact integer program (CBC)
+  double certify_time_limit = 60;             ///< s, for CBC
+  TourOptions tour;                           ///< t_rtsp 10 s, g 2, k 4 (Table III)
+  double linear_speed = 0.25;                 ///< m/s, task-space tour without a cell
   double angular_speed = 1.5707963267948966;  ///< rad/s (90 deg/s)
-  Pose home;                       ///< task-space home pose (default: set from the part, see below)
-  bool home_given = false;         ///< false: 1 m above the part's centre, looking down
+  Pose home;                ///< task-space home pose (default: set from the part, see below)
+  bool home_given = false;  ///< false: 1 m above the part's centre, looking down
   std::uint64_t seed = 1;
   int threads = 0;
   [[nodiscard]] std::string validate() const;
 };
 
 struct ViewSelection {
-  SetCoverResult cover;                     ///< the VNS solution (columns of the candidates)
-  std::optional<ExactCoverResult> exact;    ///< when certify
-  GreedyCoverResult greedy;                 ///< plain greedy to the same target
-  std::vector<std::size_t> ordered;         ///< selected columns in tour order
-  TourResult tour;                          ///< order over `cover.views` (indices into it)
-  Tour nearest_neighbour;                   ///< baseline tour over the same views
+  SetCoverResult cover;                   ///< the VNS solution (columns of the candidates)
+  std::optional<ExactCoverResult> exact;  ///< when certify
+  GreedyCoverResult greedy;               ///< plain greedy to the same target
+  std::vector<std::size_t> ordered;       ///< selected columns in tour order
+  TourResult tour;                        ///< order over `cover.views` (indices into it)
+  Tour nearest_neighbour;                 ///< baseline tour over the same views
   Pose home;
   double seconds = 0;
 };

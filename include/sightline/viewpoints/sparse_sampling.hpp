@@ -33,8 +33,8 @@ struct SparseSamplingStats {
 };
 
 struct ViewCandidates {
-  std::vector<Pose> views;       ///< simulated viewpoints, T_part_scanner
-  VisibilityMatrix visibility;   ///< dense: |P| x views
+  std::vector<Pose> views;      ///< simulated viewpoints, T_part_scanner
+  VisibilityMatrix visibility;  ///< dense: |P| x views
 };
 
 struct SparseSamplingResult {
@@ -49,11 +49,11 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
                                                const SparseSamplingOptions& options);
 
 struct RefinementOptions {
-  int steps = 20;           ///< greedy views refined (0 = off)
-  double shift = 0.080;     ///< m, shifts along the image x and y axes (+-)
+  int steps = 20;              ///< greedy views refined (0 = off)
+  double shift = 0.080;        ///< m, shifts along the image x and y axes (+-)
   double depth_shift = 0.060;  ///< m, shifts along the optical axis (+-); 0 = none
   std::vector<double> rolls_deg = {30, -30, 60, -60, 90};  ///< rolls about the optical axis
-  double tilt_deg = 15.0;   ///< tilts about the image axes through the middle of the DOF (+-)
+  double tilt_deg = 15.0;  ///< tilts about the image axes through the middle of the DOF (+-)
   /// Hill climbing per step: after a perturbation wins, perturb the winner again, with every
   /// perturbation scaled by `climb_scale`, up to this many further rounds (0 = one round only).
   int climb_rounds = 6;

@@ -26,25 +26,25 @@
 namespace sightline {
 
 struct SparseVisibilityOptions {
-  double kappa = 0.25;       ///< fraction of P kept in P_sp, (0, 1]
-  double delta_d = 0.0;      ///< m, spatial grid spacing; 0 = eq. (3) from the scanner frustum
-  double delta_beta = 0.0;   ///< rad, orientation bin size; 0 = min(fov_x, fov_y) / 4
-  bool extrapolate = true;   ///< apply step 5 (A_sp = A'_sp x A_cams); false: A_sp = A'_sp
+  double kappa = 0.25;      ///< fraction of P kept in P_sp, (0, 1]
+  double delta_d = 0.0;     ///< m, spatial grid spacing; 0 = eq. (3) from the scanner frustum
+  double delta_beta = 0.0;  ///< rad, orientation bin size; 0 = min(fov_x, fov_y) / 4
+  bool extrapolate = true;  ///< apply step 5 (A_sp = A'_sp x A_cams); false: A_sp = A'_sp
   std::uint64_t seed = 1;
-  int threads = 0;           ///< 0 = all; the result does not depend on it
+  int threads = 0;  ///< 0 = all; the result does not depend on it
   [[nodiscard]] std::string validate() const;
 };
 
 struct SparseVisibilityStats {
-  std::size_t sparse_points = 0;   ///< |P_sp|
-  std::size_t axes_sampled = 0;    ///< candidate origins generated
-  std::size_t axes_kept = 0;       ///< passing line of sight and resolution
+  std::size_t sparse_points = 0;  ///< |P_sp|
+  std::size_t axes_sampled = 0;   ///< candidate origins generated
+  std::size_t axes_kept = 0;      ///< passing line of sight and resolution
   std::size_t position_bins = 0;
-  std::size_t centroids = 0;       ///< orientation bins = candidate viewpoints
-  std::size_t binned_nnz = 0;      ///< nnz of A'_sp
+  std::size_t centroids = 0;         ///< orientation bins = candidate viewpoints
+  std::size_t binned_nnz = 0;        ///< nnz of A'_sp
   std::size_t extrapolated_nnz = 0;  ///< nnz of A_sp
-  double delta_d = 0.0;            ///< m, as used
-  double delta_beta = 0.0;         ///< rad, as used
+  double delta_d = 0.0;              ///< m, as used
+  double delta_beta = 0.0;           ///< rad, as used
   double seconds = 0.0;
 };
 
@@ -53,7 +53,8 @@ struct SparseVisibility {
   std::vector<Pose> viewpoints;              ///< one per centroid (column), T_part_scanner
   VisibilityMatrix binned;                   ///< A'_sp
   VisibilityMatrix extrapolated;             ///< A_sp
-  std::vector<std::size_t> block_ptr;        ///< columns of position bin b: [block_ptr[b], block_ptr[b+1])
+  std::vector<std::size_t>
+      block_ptr;  ///< columns of position bin b: [block_ptr[b], block_ptr[b+1])
   SparseVisibilityStats stats;
 };
 
