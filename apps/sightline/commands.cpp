@@ -217,6 +217,7 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   if (!p.delta_beta.empty()) o.sparse.sparse.delta_beta = parse_angle(p.delta_beta);
   o.refinement.steps = p.refine_steps;
   o.refinement.climb_rounds = p.climb_rounds;
+  o.refinement.starts = p.refine_starts;
   o.refinement.depth_shift = parse_length(p.depth_shift);
   o.refinement.shift = parse_length(p.refine_shift);
   o.refinement.tilt_deg = rad2deg(parse_angle(p.refine_tilt));

@@ -113,6 +113,7 @@ std::string RefinementOptions::validate() const {
   if (!(depth_shift >= 0) || !std::isfinite(depth_shift))
     return "refinement depth shift must be >= 0";
   if (climb_rounds < 0) return "climb rounds must be >= 0";
+  if (starts < 1) return "refinement starts must be >= 1";
   if (!(sample_fraction > 0 && sample_fraction <= 1)) return "sample fraction must be in (0, 1]";
   if (!(climb_scale > 0 && climb_scale <= 1)) return "climb scale must be in (0, 1]";
   if (!(tilt_deg >= 0) || !std::isfinite(tilt_deg)) return "refinement tilt must be >= 0";
@@ -171,12 +172,19 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   };
   for (int step = 0; step < options.steps; ++step) {
     const VisibilityMatrix& a = candidates.visibility;
-    std::size_t best = 0, best_j = a.num_views();
+    // The `starts` best columns by new coverage (ties: lowest index) seed the hill climbs.
+    std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)
     for (std::size_t j = 0; j < a.num_views(); ++j) {
       const std::size_t g = gain_of(a.column(j));
-      if (g > best) best = g, best_j = j;
+      if (g > 0) ranked.emplace_back(g, j);
     }
-    if (best_j == a.num_views()) break;  // nothing adds coverage
+    if (ranked.empty()) break;  // nothing adds coverage
+    const std::size_t starts = std::min<std::size_t>(ranked.size(), std::size_t(options.starts));
+    std::partial_sort(ranked.begin(), ranked.begin() + std::ptrdiff_t(starts), ranked.end(),
+                      [](const auto& x, const auto& y) {
+                        return x.first != y.first ? x.first > y.first : x.second < y.second;
+                      });
+    const std::size_t best_j = ranked[0].second;
     ++st.steps;
     // Perturbations are simulated against the still-uncovered points only (their gain is all the
     // step needs); the winner of a round is then simulated fully and becomes a candidate.
@@ -185,32 +193,36 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     masked.point_mask = uncovered;
     std::size_t chosen = best_j;
     std::size_t chosen_gain = 0;  // gain on the scored points, comparable with the perturbations'
-    for (std::uint32_t r : a.column(best_j)) chosen_gain += uncovered[r];
-    Pose chosen_pose = candidates.views[best_j];
-    RefinementOptions round = options;
-    for (int r = 0; r <= options.climb_rounds; ++r) {
-      const auto perturbed = refinement_perturbations(chosen_pose, scanner, round);
-      SimulationResult sim = simulate_views(scene, scanner, perturbed, masked);
-      st.views_simulated += perturbed.size();
-      st.rays_cast += sim.rays_cast;
-      std::size_t winner = perturbed.size();
-      for (std::size_t v = 0; v < perturbed.size(); ++v) {
-        const std::size_t g = sim.visibility.column(v).size();
-        if (g > chosen_gain) chosen_gain = g, winner = v;
+    for (std::size_t s = 0; s < starts; ++s) {
+      std::size_t climb = ranked[s].second;
+      std::size_t climb_gain = 0;
+      for (std::uint32_t r : a.column(climb)) climb_gain += uncovered[r];
+      Pose pose = candidates.views[climb];
+      RefinementOptions round = options;
+      for (int r = 0; r <= options.climb_rounds; ++r) {
+        const auto perturbed = refinement_perturbations(pose, scanner, round);
+        SimulationResult sim = simulate_views(scene, scanner, perturbed, masked);
+        st.views_simulated += perturbed.size();
+        st.rays_cast += sim.rays_cast;
+        std::size_t winner = perturbed.size();
+        for (std::size_t v = 0; v < perturbed.size(); ++v) {
+          const std::size_t g = sim.visibility.column(v).size();
+          if (g > climb_gain) climb_gain = g, winner = v;
+        }
+        if (winner == perturbed.size()) break;  // a local optimum at this scale
+        pose = perturbed[winner];
+        SimulationResult full = simulate_views(scene, scanner, std::vector<Pose>{pose}, sim_options);
+        st.rays_cast += full.rays_cast;
+        ++st.views_simulated;
+        climb = candidates.views.size();
+        candidates.views.push_back(pose);
+        candidates.visibility.append_columns(full.visibility);
+        round.shift *= options.climb_scale;
+        round.depth_shift *= options.climb_scale;
+        round.tilt_deg *= options.climb_scale;
+        for (double& roll : round.rolls_deg) roll *= options.climb_scale;
       }
-      if (winner == perturbed.size()) break;  // a local optimum at this scale
-      chosen_pose = perturbed[winner];
-      SimulationResult full =
-          simulate_views(scene, scanner, std::vector<Pose>{chosen_pose}, sim_options);
-      st.rays_cast += full.rays_cast;
-      ++st.views_simulated;
-      chosen = candidates.views.size();
-      candidates.views.push_back(chosen_pose);
-      candidates.visibility.append_columns(full.visibility);
-      round.shift *= options.climb_scale;
-      round.depth_shift *= options.climb_scale;
-      round.tilt_deg *= options.climb_scale;
-      for (double& roll : round.rolls_deg) roll *= options.climb_scale;
+      if (s == 0 || climb_gain > chosen_gain) chosen = climb, chosen_gain = climb_gain;
     }
     if (chosen != best_j) ++st.improved;
     for (std::uint32_t r : candidates.visibility.column(chosen)) covered[r] = 1;

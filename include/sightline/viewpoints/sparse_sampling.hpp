@@ -61,6 +61,8 @@ struct RefinementOptions {
   /// Perturbations are scored on this seeded random fraction of the uncovered points (the
   /// winner is then simulated on all points); 1 = score on all uncovered points.
   double sample_fraction = 0.25;
+  /// Hill climbs per step, from the `starts` best columns; the best end point is kept.
+  int starts = 1;
   std::uint64_t seed = 1;
   int threads = 0;
   [[nodiscard]] std::string validate() const;
