@@ -17,6 +17,8 @@ namespace sightline {
 
 const char* to_string(ExactCoverStatus status) {
   switch (status) {
+    case ExactCoverStatus::kTooLarge:
+      return "too large (not attempted)";
     case ExactCoverStatus::kOptimal:
       return "optimal";
     case ExactCoverStatus::kTimeLimit:
@@ -112,6 +114,13 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   for (std::size_t j = 0; j < a.num_views(); ++j)
     if (!col_rows[j].empty()) var_col.push_back(j);
   const std::size_t nx = var_col.size();
+  std::size_t entries = 0;
+  for (std::size_t j : var_col) entries += col_rows[j].size();
+  if (options.max_entries > 0 && entries > options.max_entries) {
+    result.status = ExactCoverStatus::kTooLarge;
+    result.variables = nx + rows;
+    return finish({});
+  }
   const std::size_t nvars = nx + rows;
   result.variables = nvars;
   if (nvars > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))

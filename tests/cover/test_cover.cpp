@@ -326,3 +326,23 @@ TEST(SetCover, TrivialAndOptionChecks) {
 
 }  // namespace
 }  // namespace sightline
+
+TEST(ExactCover, RefusesProgramsAboveTheSizeGuard) {
+  // 40 views, each covering its own block of 5 of 200 points: 40 covering entries once the
+  // identical points of a block are merged; 90 % needs
+  // 36 views (no single view is a trivial optimum).
+  std::vector<std::uint8_t> dense(200 * 40, 0);
+  for (std::size_t j = 0; j < 40; ++j)
+    for (std::size_t i = 5 * j; i < 5 * j + 5; ++i) dense[j * 200 + i] = 1;
+  const auto a = sightline::VisibilityMatrix::from_dense(200, 40, dense);
+  sightline::ExactCoverOptions o;
+  o.coverage_target = 0.9;
+  o.max_entries = 10;
+  const auto r = sightline::exact_set_cover(a, o);
+  EXPECT_EQ(r.status, sightline::ExactCoverStatus::kTooLarge);
+  EXPECT_TRUE(r.views.empty());
+  o.max_entries = 0;  // no guard: solved
+  const auto s = sightline::exact_set_cover(a, o);
+  EXPECT_EQ(s.status, sightline::ExactCoverStatus::kOptimal);
+  EXPECT_EQ(s.views.size(), 36u);
+}

@@ -110,11 +110,16 @@ struct ExactCoverOptions {
   /// Adds a secondary reward of (covered points)/(M+1) to the objective, so that among the
   /// optimal view counts the one covering the most points is preferred. Never trades a view.
   bool maximize_coverage = false;
+  /// Programs with more covering entries (merged rows x views) are not handed to CBC: its root
+  /// LP cannot be interrupted by the time limit and took minutes on real plans (e.g. 327 views x
+  /// 33k merged rows). Status kTooLarge then. 0 = no limit.
+  std::size_t max_entries = 400000;
 
   [[nodiscard]] std::string validate() const;
 };
 
 enum class ExactCoverStatus {
+  kTooLarge,     ///< not attempted: more than max_entries covering entries
   kOptimal,     ///< proved optimal
   kTimeLimit,   ///< stopped on time with a solution; lower_bound is CBC's best bound
   kNoSolution,  ///< stopped (time / numerics) before any solution was found
