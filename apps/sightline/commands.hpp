@@ -33,7 +33,7 @@ struct PlanCommandOptions {
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
-  int refine_starts = 1;   ///< hill climbs per refined view, from the best columns
+  int refine_starts = 1;              ///< hill climbs per refined view, from the best columns
   int climb_rounds = 6;               ///< hill-climbing rounds per refined view
   std::string depth_shift = "60mm";   ///< refinement shifts along the optical axis
   std::string refine_shift = "80mm";  ///< refinement shifts along the image axes

@@ -84,8 +84,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   plan_cmd->add_option("--depth-shift", plan.depth_shift,
                        "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
-  plan_cmd->add_option("--refine-starts", plan.refine_starts,
-                       "Hill climbs per refined view, from the best columns (multi-start)")
+  plan_cmd
+      ->add_option("--refine-starts", plan.refine_starts,
+                   "Hill climbs per refined view, from the best columns (multi-start)")
       ->check(CLI::PositiveNumber);
   plan_cmd->add_option("--refine-shift", plan.refine_shift,
                        "Refinement shifts along the image axes");
@@ -120,7 +121,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
   bench_cmd->add_option("--climb", bench.plan.climb_rounds,
                         "Hill-climbing rounds per refined view");
-  bench_cmd->add_option("--refine-starts", bench.plan.refine_starts, "Hill climbs per refined view");
+  bench_cmd->add_option("--refine-starts", bench.plan.refine_starts,
+                        "Hill climbs per refined view");
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");

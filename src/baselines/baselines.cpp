@@ -1,4 +1,5 @@
 #include "sightline/baselines/baselines.hpp"
+#include "sightline/core/timer.hpp"
 
 #include <nanoflann.hpp>
 
@@ -13,10 +14,6 @@ namespace sightline {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct PointCloudAdaptor {
   const std::vector<Vec3>& pts;

@@ -15,6 +15,7 @@
 #include "motion/segment.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/random.hpp"
+#include "sightline/core/timer.hpp"
 #include "sightline/motion/path_planner.hpp"
 
 namespace sightline::motion {
@@ -94,10 +95,6 @@ class SeamMotionValidator : public ob::MotionValidator {
   std::size_t n_;
   std::size_t* counter_;
 };
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 

@@ -1,4 +1,5 @@
 #include "sightline/planner/cell_plan.hpp"
+#include "sightline/core/timer.hpp"
 
 #include <fmt/core.h>
 #include <chrono>
@@ -8,10 +9,6 @@
 
 namespace sightline {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Eigen::VectorXd to_vector(const CellConfiguration& q) {
   return Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));

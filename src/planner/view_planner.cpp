@@ -1,17 +1,11 @@
 #include "sightline/planner/view_planner.hpp"
+#include "sightline/core/timer.hpp"
 
 #include <chrono>
 
 #include "sightline/core/error.hpp"
 
 namespace sightline {
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 const char* to_string(ViewMethod method) {
   switch (method) {

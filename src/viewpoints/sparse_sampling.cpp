@@ -1,4 +1,5 @@
 #include "sightline/viewpoints/sparse_sampling.hpp"
+#include "sightline/core/timer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,13 +11,6 @@
 #include "sightline/core/units.hpp"
 
 namespace sightline {
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 std::string SparseSamplingOptions::validate() const {
   if (auto why = sparse.validate(); !why.empty()) return why;
@@ -211,7 +205,8 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
         }
         if (winner == perturbed.size()) break;  // a local optimum at this scale
         pose = perturbed[winner];
-        SimulationResult full = simulate_views(scene, scanner, std::vector<Pose>{pose}, sim_options);
+        SimulationResult full =
+            simulate_views(scene, scanner, std::vector<Pose>{pose}, sim_options);
         st.rays_cast += full.rays_cast;
         ++st.views_simulated;
         climb = candidates.views.size();

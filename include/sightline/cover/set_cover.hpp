@@ -119,7 +119,7 @@ struct ExactCoverOptions {
 };
 
 enum class ExactCoverStatus {
-  kTooLarge,     ///< not attempted: more than max_entries covering entries
+  kTooLarge,    ///< not attempted: more than max_entries covering entries
   kOptimal,     ///< proved optimal
   kTimeLimit,   ///< stopped on time with a solution; lower_bound is CBC's best bound
   kNoSolution,  ///< stopped (time / numerics) before any solution was found
