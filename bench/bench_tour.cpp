@@ -67,14 +67,16 @@ int main(int argc, char** argv) {
     if (gap <= 1e-9) ++equal;
     worst_gap = std::max(worst_gap, gap);
   }
-  std::printf("{\"small\": {\"instances\": %d, \"equal_to_held_karp\": %d, \"fraction\": %.4f, "
-              "\"worst_gap\": %.5f, \"vns_seconds_mean\": %.4f, \"held_karp_seconds_mean\": %.4f},\n",
-              small, equal, small ? double(equal) / small : 0.0, worst_gap,
-              small ? vns_seconds / small : 0.0, small ? hk_seconds / small : 0.0);
+  std::printf(
+      "{\"small\": {\"instances\": %d, \"equal_to_held_karp\": %d, \"fraction\": %.4f, "
+      "\"worst_gap\": %.5f, \"vns_seconds_mean\": %.4f, \"held_karp_seconds_mean\": %.4f},\n",
+      small, equal, small ? double(equal) / small : 0.0, worst_gap,
+      small ? vns_seconds / small : 0.0, small ? hk_seconds / small : 0.0);
   std::printf(" \"long\": [");
   for (int i = 0; i < long_instances; ++i) {
     const std::size_t n = 50 + std::size_t(i) * 50 / std::max(1, long_instances - 1);
-    const TourProblem p = random_problem(derive_seed(13, std::uint64_t(i)), std::min<std::size_t>(n, 100), 8);
+    const TourProblem p =
+        random_problem(derive_seed(13, std::uint64_t(i)), std::min<std::size_t>(n, 100), 8);
     TourOptions def;
     def.seed = 1;
     const TourResult d = vns_tour(p, def);
@@ -87,10 +89,11 @@ int main(int argc, char** argv) {
       lo.max_no_improve = 0;
       best = std::min(best, vns_tour(p, lo).tour.cost);
     }
-    std::printf("%s{\"targets\": %zu, \"default_cost\": %.4f, \"default_seconds\": %.2f, "
-                "\"best_long_cost\": %.4f, \"gap\": %.5f, \"nearest_neighbour_cost\": %.4f}",
-                i ? ", " : "", p.targets.size(), d.tour.cost, d.seconds, best,
-                (d.tour.cost - best) / best, nn.cost);
+    std::printf(
+        "%s{\"targets\": %zu, \"default_cost\": %.4f, \"default_seconds\": %.2f, "
+        "\"best_long_cost\": %.4f, \"gap\": %.5f, \"nearest_neighbour_cost\": %.4f}",
+        i ? ", " : "", p.targets.size(), d.tour.cost, d.seconds, best, (d.tour.cost - best) / best,
+        nn.cost);
     std::fflush(stdout);
   }
   std::printf("]}\n");

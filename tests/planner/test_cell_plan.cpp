@@ -9,16 +9,15 @@
 #include "sightline/raycast/ray_caster.hpp"
 #include "sightline/robot/cell.hpp"
 #include "sightline/robot/collision.hpp"
+#include "testing/test_part.hpp"
 
 using namespace sightline;
 
 TEST(CellPlan, SphereInAbbDual) {
-  const TriangleMesh part = shapes::sphere(0.08, 4);
-  SamplingOptions so;
-  so.delta_max = 0.003;
-  const SurfacePoints pts = sample_surface(part, so).points;
-  const auto caster = make_embree_caster(part);
-  const SimulationScene scene(pts, *caster);
+  const test_data::Part tp = test_data::make_part(shapes::sphere(0.08, 4), 0.003);
+  const TriangleMesh& part = tp.mesh;
+  const SurfacePoints& pts = tp.points;
+  const SimulationScene scene(pts, *tp.caster);
   ViewPlannerOptions vo;
   vo.spec.delta_max = 0.003;
   const ViewPlan views = plan_views(part, scene, ScannerModel::gocator3520(), vo);
@@ -68,12 +67,10 @@ TEST(CellPlan, SphereInAbbDual) {
 }
 
 TEST(CellPlan, UnreachableTargetIsReported) {
-  const TriangleMesh part = shapes::sphere(0.08, 3);
-  SamplingOptions so;
-  so.delta_max = 0.004;
-  const SurfacePoints pts = sample_surface(part, so).points;
-  const auto caster = make_embree_caster(part);
-  const SimulationScene scene(pts, *caster);
+  const test_data::Part tp = test_data::make_part(shapes::sphere(0.08, 3), 0.004);
+  const TriangleMesh& part = tp.mesh;
+  const SurfacePoints& pts = tp.points;
+  const SimulationScene scene(pts, *tp.caster);
   ViewPlannerOptions vo;
   vo.spec.delta_max = 0.004;
   vo.refinement.steps = 0;

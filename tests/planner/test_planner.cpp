@@ -6,26 +6,16 @@
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/planner/view_planner.hpp"
 #include "sightline/raycast/ray_caster.hpp"
+#include "testing/test_part.hpp"
 
 using namespace sightline;
 
 namespace {
 
-struct Part {
-  TriangleMesh mesh;
-  SurfacePoints points;
-  std::unique_ptr<RayCaster> caster;
-};
+using test_data::Part;
 
 Part make_part(TriangleMesh mesh, double delta) {
-  Part p;
-  p.mesh = std::move(mesh);
-  SamplingOptions so;
-  so.delta_max = delta;
-  so.seed = 5;
-  p.points = sample_surface(p.mesh, so).points;
-  p.caster = make_embree_caster(p.mesh);
-  return p;
+  return test_data::make_part(std::move(mesh), delta, 5);
 }
 
 ViewPlan plan(const Part& part, double delta, int threads = 0, std::uint64_t seed = 1,

@@ -10,6 +10,7 @@
 #include "sightline/core/random.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/robot/kinematics.hpp"
+#include "testing/published_fk.hpp"
 
 using namespace sightline;
 
@@ -17,28 +18,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-struct FkCase {
-  Joints q;
-  Vec3 p6700, p4600;
-  Quat quat;  // same for both robots
-};
-
-// robots/README.md, "Independent forward-kinematics values" (URDF chain, base_link -> tool0).
-// Quaternions given as (x, y, z, w); Eigen's constructor takes (w, x, y, z).
-const FkCase kFkCases[] = {
-    {{0.1, 0.2, 0.3, 0.4, 0.5, 0.6},
-     {1.778131156810, 0.215935104424, 1.339319670178},
-     {1.346282960185, 0.160409515413, 0.961273447989},
-     Quat(0.211028318172, 0.368777489968, 0.876431648514, 0.226578413148)},
-    {{-0.5, 0.4, -0.9, 1.2, -0.7, 2.0},
-     {1.535858489363, -0.975881966608, 2.682150511775},
-     {1.154265604707, -0.722944262421, 2.014938983461},
-     Quat(0.349916762660, 0.282215224346, -0.366854041327, 0.814451311448)},
-    {{1.0, -0.3, 0.2, -2.5, 1.1, -1.5},
-     {0.747428849262, 0.966620220323, 2.332501200545},
-     {0.545819507800, 0.716797428590, 1.726788444192},
-     Quat(0.144743179295, 0.342292407803, 0.070603220133, 0.925689205357)},
-};
+using FkCase = test_data::PublishedFk;
+const auto& kFkCases = test_data::kPublishedFk;
 
 void expect_quat_near(const Quat& a, const Quat& b, double tol) {
   const double d = std::min((a.coeffs() - b.coeffs()).norm(), (a.coeffs() + b.coeffs()).norm());

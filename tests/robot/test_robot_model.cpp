@@ -10,6 +10,7 @@
 #include "sightline/core/error.hpp"
 #include "sightline/core/random.hpp"
 #include "sightline/robot/robot_model.hpp"
+#include "testing/published_fk.hpp"
 
 using namespace sightline;
 
@@ -120,25 +121,8 @@ TEST(RobotModel, ChainFkEqualsPublishedValues) {
   EXPECT_LT((z46.translation() - Vec3(1.270, 0, 1.570)).norm(), 1e-9);
   EXPECT_LT((z67.linear() - r0).norm(), 1e-9);
   EXPECT_LT((z46.linear() - r0).norm(), 1e-9);
-  struct Case {
-    Joints q;
-    Vec3 p6700, p4600;
-    Quat quat;
-  };
-  const Case cases[] = {
-      {{0.1, 0.2, 0.3, 0.4, 0.5, 0.6},
-       {1.778131156810, 0.215935104424, 1.339319670178},
-       {1.346282960185, 0.160409515413, 0.961273447989},
-       Quat(0.211028318172, 0.368777489968, 0.876431648514, 0.226578413148)},
-      {{-0.5, 0.4, -0.9, 1.2, -0.7, 2.0},
-       {1.535858489363, -0.975881966608, 2.682150511775},
-       {1.154265604707, -0.722944262421, 2.014938983461},
-       Quat(0.349916762660, 0.282215224346, -0.366854041327, 0.814451311448)},
-      {{1.0, -0.3, 0.2, -2.5, 1.1, -1.5},
-       {0.747428849262, 0.966620220323, 2.332501200545},
-       {0.545819507800, 0.716797428590, 1.726788444192},
-       Quat(0.144743179295, 0.342292407803, 0.070603220133, 0.925689205357)},
-  };
+  using Case = test_data::PublishedFk;
+  const auto& cases = test_data::kPublishedFk;
   for (const Case& c : cases) {
     const Iso3 a = m6700.tip_pose(c.q), b = m4600.tip_pose(c.q);
     EXPECT_LT((a.translation() - c.p6700).norm(), 1e-9);

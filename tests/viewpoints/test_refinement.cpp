@@ -10,6 +10,7 @@
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/raycast/ray_caster.hpp"
 #include "sightline/viewpoints/sparse_sampling.hpp"
+#include "testing/test_part.hpp"
 
 using namespace sightline;
 
@@ -47,12 +48,9 @@ TEST(Refinement, PerturbationsAreShiftsRollsAndTiltsOfTheView) {
 }
 
 TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
-  const TriangleMesh cup = shapes::cup(0.06, 0.12, 0.004, 32);
-  SamplingOptions so;
-  so.delta_max = 0.003;
-  const SurfacePoints pts = sample_surface(cup, so).points;
-  const auto caster = make_embree_caster(cup);
-  const SimulationScene scene(pts, *caster);
+  const test_data::Part tp = test_data::make_part(shapes::cup(0.06, 0.12, 0.004, 32), 0.003);
+  const SurfacePoints& pts = tp.points;
+  const SimulationScene scene(pts, *tp.caster);
   const ScannerModel scanner = ScannerModel::gocator3520();
   std::vector<Pose> views = {
       pose_looking_along(Vec3(0, 0, 0.475), Vec3(0, 0, -1)),
@@ -78,12 +76,10 @@ TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
 }
 
 TEST(Refinement, NeverLowersTheBestSingleViewAndOnlyAddsColumns) {
-  const TriangleMesh part = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
-  SamplingOptions so;
-  so.delta_max = 0.003;
-  const SurfacePoints pts = sample_surface(part, so).points;
-  const auto caster = make_embree_caster(part);
-  const SimulationScene scene(pts, *caster);
+  const test_data::Part tp =
+      test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);
+  const SurfacePoints& pts = tp.points;
+  const SimulationScene scene(pts, *tp.caster);
   const ScannerModel scanner = ScannerModel::gocator3520();
   SparseSamplingOptions sso;
   SparseSamplingResult r = sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, sso);
