@@ -391,6 +391,8 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
     so.tour.time_limit = parse_duration(p.tour_time);
     so.certify = p.certify;
     so.certify_time_limit = parse_duration(p.certify_time);
+    so.certify_method = p.certify_method == "integer-program" ? ExactCoverMethod::kIntegerProgram
+                                                              : ExactCoverMethod::kBranchAndBound;
     so.seed = common.seed;
     so.threads = common.threads;
     const ViewSelection sel = select_views(plan.candidates, loaded.stats.bounds, so);

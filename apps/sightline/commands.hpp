@@ -44,6 +44,7 @@ struct PlanCommandOptions {
   std::string tour_time = "10s";
   bool certify = false;
   std::string certify_time = "60s";
+  std::string certify_method = "branch-and-bound";
   std::string cell;  ///< "" = no robot cell; else a bundled name or a cell YAML file
   std::string capture_time = "1s";
   std::string path_time = "5s";

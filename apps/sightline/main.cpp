@@ -100,6 +100,10 @@ int main(int argc, char** argv) {
   plan_cmd->add_flag("--certify", plan.certify,
                      "Also solve the set cover exactly (CBC) and report the optimum or its bound");
   plan_cmd->add_option("--certify-time", plan.certify_time, "Time limit of the exact set cover");
+  plan_cmd
+      ->add_option("--certify-method", plan.certify_method,
+                   "Exact set cover: branch-and-bound (default) or integer-program (CBC)")
+      ->check(CLI::IsMember({"branch-and-bound", "integer-program"}));
   plan_cmd->add_option("--cell", plan.cell,
                        "Robot cell: abb-dual, single-turntable or a cell YAML (docs/cell.md)");
   plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");

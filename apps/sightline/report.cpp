@@ -121,7 +121,13 @@ json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates)
   if (s.exact) {
     doc["exact"] = {{"status", to_string(s.exact->status)}, {"count", s.exact->views.size()},
                     {"lower_bound", s.exact->lower_bound},  {"coverage", s.exact->coverage},
-                    {"merged_rows", s.exact->merged_rows},  {"seconds", s.exact->seconds}};
+                    {"method", to_string(s.exact->method)}, {"seconds", s.exact->seconds}};
+    if (s.exact->method == ExactCoverMethod::kIntegerProgram) {
+      doc["exact"]["merged_rows"] = s.exact->merged_rows;
+    } else {
+      doc["exact"]["dominated_columns"] = s.exact->dominated_columns;
+      doc["exact"]["nodes"] = s.exact->nodes;
+    }
   }
   json tour = {{"cost_model", "task space: max(|dp| / linear_speed, angle / angular_speed)"},
                {"home", pose_json(s.home)},

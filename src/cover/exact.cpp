@@ -1,4 +1,5 @@
-// Partial set cover as an integer program solved by CBC (C interface). See docs/cover.md.
+// The exact partial set cover: dispatch, and the integer program solved by CBC (C interface).
+// The branch and bound is in branch_bound.cpp. See docs/cover.md.
 #include <Cbc_C_Interface.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <mutex>
 #include <numeric>
 
+#include "branch_bound.hpp"
 #include "point_columns.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/cover/set_cover.hpp"
@@ -31,10 +33,15 @@ const char* to_string(ExactCoverStatus status) {
   return "?";
 }
 
+const char* to_string(ExactCoverMethod method) {
+  return method == ExactCoverMethod::kBranchAndBound ? "branch and bound" : "integer program";
+}
+
 std::string ExactCoverOptions::validate() const {
   if (!(coverage_target > 0.0 && coverage_target <= 1.0))
     return "coverage_target must be in (0, 1], got " + std::to_string(coverage_target);
   if (!(time_limit >= 0.0)) return "time_limit must be >= 0 s";
+  if (threads < 0) return "threads must be >= 0";
   return {};
 }
 
@@ -57,6 +64,7 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
     throw Error("exact set cover options: " + problem);
   const auto start = std::chrono::steady_clock::now();
   ExactCoverResult result;
+  result.method = options.method;
   const std::size_t m = a.num_points();
   const std::size_t required = required_points(options.coverage_target, m);
   const detail::PointColumns pc(a);
@@ -82,6 +90,23 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   if (required == 0) {
     result.status = ExactCoverStatus::kOptimal;
     return finish({});
+  }
+
+  if (options.method == ExactCoverMethod::kBranchAndBound) {
+    detail::BranchAndBoundOptions bo;
+    bo.time_limit = options.time_limit;
+    bo.maximize_coverage = options.maximize_coverage;
+    bo.threads = options.threads;
+    const detail::BranchAndBoundResult b = detail::branch_and_bound_cover(
+        a, required, greedy_set_cover(a, a.num_views(), options.coverage_target).views, bo);
+    result.status = b.optimal ? ExactCoverStatus::kOptimal : ExactCoverStatus::kTimeLimit;
+    result.lower_bound = b.lower_bound;
+    result.dominated_columns = b.dominated_columns;
+    result.nodes = b.nodes;
+    finish(b.views);
+    if (result.covered_points < required)
+      throw Error("exact set cover: branch and bound returned a set below the target");
+    return result;
   }
 
   // Merge points with identical covering sets: sort coverable points by their column lists.
@@ -159,7 +184,7 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   Cbc_loadProblem(model.get(), static_cast<int>(nvars), static_cast<int>(rows + 1),
                   start_idx.data(), index.data(), value.data(), col_lb.data(), col_ub.data(),
                   obj.data(), row_lb.data(), row_ub.data());
-  for (std::size_t v = 0; v < nvars; ++v) Cbc_setInteger(model.get(), static_cast<int>(v));
+  for (std::size_t v = 0; v < nx; ++v) Cbc_setInteger(model.get(), static_cast<int>(v));
   Cbc_setLogLevel(model.get(), 0);
   Cbc_setParameter(model.get(), "log", "0");
   Cbc_setParameter(model.get(), "slog", "0");

@@ -32,7 +32,7 @@ std::string SetCoverOptions::validate() const {
     return "coverage_target must be in (0, 1], got " + std::to_string(coverage_target);
   if (!(time_limit >= 0.0)) return "time_limit must be >= 0 s";
   if (discard < 1) return "discard must be >= 1";
-  if (max_discard != 0 && max_discard < discard) return "max_discard must be 0 or >= discard";
+  if (max_discard < 0) return "max_discard must be >= 0";
   if (candidates < 1) return "candidates must be >= 1";
   if (instances < 1) return "instances must be >= 1";
   if (threads < 0) return "threads must be >= 0";
@@ -188,8 +188,7 @@ InstanceResult run_instance(const VisibilityMatrix& a, const detail::PointColumn
       for (std::size_t i = 0; i < n; ++i)
         if (dropped[i]) state.insert(out.best.views[i]);
       ++no_improve;
-      const std::size_t gmax = o.max_discard == 0 ? static_cast<std::size_t>(o.discard)
-                                                  : static_cast<std::size_t>(o.max_discard);
+      const auto gmax = static_cast<std::size_t>(std::max(o.discard, o.max_discard));
       g = g >= gmax ? static_cast<std::size_t>(o.discard) : g + 1;
     }
   }

@@ -38,6 +38,8 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
     ExactCoverOptions eo;
     eo.coverage_target = co.coverage_target;
     eo.time_limit = options.certify_time_limit;
+    eo.method = options.certify_method;
+    eo.threads = options.threads;
     out.exact = exact_set_cover(candidates.visibility, eo);
   }
 

@@ -162,6 +162,28 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   EXPECT_FALSE(fs::exists(p("none.json")));
 }
 
+TEST_F(Cli, PlanCertifiesTheSetCover) {
+  // Both exact methods prove the same optimum, never above the VNS's count.
+  std::size_t counts[2] = {0, 0};
+  int k = 0;
+  for (const char* method : {"branch-and-bound", "integer-program"}) {
+    const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --coverage 0.9 --scp-time 1s " +
+                         "--tour-time 1s --certify --certify-method " + method + " -o " +
+                         p("certified.json") + " -q");
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::ifstream in(p("certified.json"));
+    const auto j = nlohmann::json::parse(in);
+    const auto& exact = j["selected"]["exact"];
+    EXPECT_EQ(exact["status"], "optimal") << method;
+    counts[k++] = exact["count"].get<std::size_t>();
+    EXPECT_EQ(exact["lower_bound"], exact["count"]);
+    EXPECT_GE(exact["coverage"].get<double>(), 0.9);
+    EXPECT_LE(exact["count"].get<std::size_t>(), j["selected"]["count"].get<std::size_t>());
+  }
+  EXPECT_EQ(counts[0], counts[1]);
+  EXPECT_NE(run("plan " + p("cup.ply") + " --certify-method simplex -o " + p("x.json")).code, 0);
+}
+
 TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
   const CliRun r =
       run("plan " + p("cup.ply") + " --delta 3mm --cell abb-dual --scp-time 2s --tour-time 2s -o " +

@@ -179,6 +179,29 @@ SetCoverOptions budget_options(double target, std::uint64_t seed) {
   return o;
 }
 
+// Both exact methods against brute force: the optimum, its bound and, with maximize_coverage,
+// the best-covering optimum.
+void check_exact(const VisibilityMatrix& a, ExactCoverOptions eo, const BruteForce& bf,
+                 std::size_t need, std::uint64_t s) {
+  SCOPED_TRACE(to_string(eo.method));
+  const auto r = exact_set_cover(a, eo);
+  EXPECT_EQ(r.method, eo.method);
+  if (!bf.feasible) {
+    EXPECT_EQ(r.status, ExactCoverStatus::kInfeasible) << s;
+    return;
+  }
+  ASSERT_EQ(r.status, ExactCoverStatus::kOptimal) << s;
+  EXPECT_EQ(static_cast<int>(r.views.size()), bf.min_views) << s;
+  EXPECT_EQ(r.lower_bound, r.views.size());
+  EXPECT_GE(covered_by(a, r.views), need) << s;
+  EXPECT_EQ(r.covered_points, covered_by(a, r.views));
+  eo.maximize_coverage = true;
+  const auto best = exact_set_cover(a, eo);
+  ASSERT_EQ(best.status, ExactCoverStatus::kOptimal) << s;
+  EXPECT_EQ(static_cast<int>(best.views.size()), bf.min_views) << s;
+  EXPECT_EQ(best.covered_points, bf.best_covered_at_min) << s;
+}
+
 TEST(SetCover, ExactAndVnsAgainstBruteForce) {
   int feasible = 0, vns_optimal = 0, infeasible = 0, min_views_seen = 0;
   for (std::uint64_t s = 0; s < 50; ++s) {
@@ -188,26 +211,23 @@ TEST(SetCover, ExactAndVnsAgainstBruteForce) {
     const std::size_t need = required_points(target, 30);
     const BruteForce bf = brute_force(a, need);
 
-    ExactCoverOptions eo;
-    eo.coverage_target = target;
-    const auto ilp = exact_set_cover(a, eo);
+    for (const ExactCoverMethod method :
+         {ExactCoverMethod::kBranchAndBound, ExactCoverMethod::kIntegerProgram}) {
+      ExactCoverOptions eo;
+      eo.coverage_target = target;
+      eo.method = method;
+      check_exact(a, eo, bf, need, s);
+    }
     auto vo = budget_options(target, s);
     const auto vns = vns_set_cover(a, vo);
     if (!bf.feasible) {
       ++infeasible;
-      EXPECT_EQ(ilp.status, ExactCoverStatus::kInfeasible) << s;
       EXPECT_EQ(vns.stop, CoverStop::kInfeasible) << s;
       EXPECT_FALSE(vns.feasible());
       EXPECT_LT(vns.best_achievable, target);
       continue;
     }
     ++feasible;
-    ASSERT_EQ(ilp.status, ExactCoverStatus::kOptimal) << s;
-    EXPECT_EQ(static_cast<int>(ilp.views.size()), bf.min_views) << s;
-    EXPECT_EQ(ilp.lower_bound, ilp.views.size());
-    EXPECT_GE(covered_by(a, ilp.views), need) << s;
-    EXPECT_EQ(ilp.covered_points, covered_by(a, ilp.views));
-
     ASSERT_TRUE(vns.feasible()) << s;
     EXPECT_GE(static_cast<int>(vns.views.size()), bf.min_views) << s;
     EXPECT_GE(covered_by(a, vns.views), need) << s;
@@ -215,13 +235,6 @@ TEST(SetCover, ExactAndVnsAgainstBruteForce) {
     EXPECT_DOUBLE_EQ(vns.coverage, static_cast<double>(vns.covered_points) / 30.0);
     if (static_cast<int>(vns.views.size()) == bf.min_views) ++vns_optimal;
     min_views_seen = std::max(min_views_seen, bf.min_views);
-
-    // The secondary coverage reward picks the best-covering optimum.
-    eo.maximize_coverage = true;
-    const auto ilp2 = exact_set_cover(a, eo);
-    ASSERT_EQ(ilp2.status, ExactCoverStatus::kOptimal) << s;
-    EXPECT_EQ(static_cast<int>(ilp2.views.size()), bf.min_views) << s;
-    EXPECT_EQ(ilp2.covered_points, bf.best_covered_at_min) << s;
   }
   EXPECT_GE(feasible, 40);  // the instance mix must exercise the feasible case
   EXPECT_GE(infeasible, 1);
@@ -238,6 +251,7 @@ TEST(SetCover, MergesIdenticalRows) {
   for (int r = 6; r < 10; ++r) dense[2 * 11 + r] = 1;
   const auto a = VisibilityMatrix::from_dense(11, 3, dense);
   ExactCoverOptions eo;
+  eo.method = ExactCoverMethod::kIntegerProgram;
   eo.coverage_target = 0.5;  // 6 points: one of c0, c1
   const auto r = exact_set_cover(a, eo);
   ASSERT_EQ(r.status, ExactCoverStatus::kOptimal);
@@ -324,6 +338,73 @@ TEST(SetCover, TrivialAndOptionChecks) {
   EXPECT_EQ(r.stop, CoverStop::kOptimal);
 }
 
+TEST(ExactCover, BranchAndBoundAgreesWithTheIntegerProgram) {
+  // Larger than brute force allows (40 columns), small enough for CBC: the same optimum.
+  int improved_on_greedy = 0;
+  for (std::uint64_t s = 0; s < 12; ++s) {
+    const auto a = random_matrix(150, 40, 0.08 + 0.02 * double(s % 4), derive_seed(5, s), true);
+    ExactCoverOptions eo;
+    eo.coverage_target = s % 2 ? 0.9 : 0.8;
+    const auto bb = exact_set_cover(a, eo);
+    eo.method = ExactCoverMethod::kIntegerProgram;
+    const auto ip = exact_set_cover(a, eo);
+    ASSERT_EQ(bb.status, ExactCoverStatus::kOptimal) << s;
+    ASSERT_EQ(ip.status, ExactCoverStatus::kOptimal) << s;
+    EXPECT_EQ(bb.views.size(), ip.views.size()) << s;
+    EXPECT_GE(bb.covered_points, required_points(eo.coverage_target, 150)) << s;
+    EXPECT_EQ(bb.covered_points, covered_by(a, bb.views));
+    improved_on_greedy +=
+        bb.views.size() < greedy_set_cover(a, 40, eo.coverage_target).views.size();
+  }
+  EXPECT_GE(improved_on_greedy, 1);  // the search must do more than confirm the greedy
+}
+
+TEST(ExactCover, BranchAndBoundDropsDominatedColumns) {
+  // c1 is a subset of c0; c3 equals c2 (the later of equal columns is dropped).
+  std::vector<std::uint8_t> dense(10 * 4, 0);
+  for (int r = 0; r < 5; ++r) dense[0 * 10 + r] = 1;
+  for (int r = 0; r < 3; ++r) dense[1 * 10 + r] = 1;
+  for (int r = 5; r < 9; ++r) dense[2 * 10 + r] = dense[3 * 10 + r] = 1;
+  const auto a = VisibilityMatrix::from_dense(10, 4, dense);
+  ExactCoverOptions eo;
+  eo.coverage_target = 0.9;
+  const auto r = exact_set_cover(a, eo);
+  ASSERT_EQ(r.status, ExactCoverStatus::kOptimal);
+  EXPECT_EQ(r.dominated_columns, 2u);
+  EXPECT_EQ(r.views, (std::vector<std::size_t>{0, 2}));
+}
+
+TEST(ExactCover, BranchAndBoundSameForAnyThreadCount) {
+  // Dense columns, as on real plans: an optimum of a handful of views.
+  const auto a = random_matrix(400, 60, 0.25, 77, true);
+  ExactCoverOptions eo;
+  eo.coverage_target = 0.9;
+  eo.maximize_coverage = true;
+  eo.time_limit = 0;  // no time limit: the result must not depend on scheduling
+  eo.threads = 1;
+  const auto r1 = exact_set_cover(a, eo);
+  eo.threads = 2;
+  const auto r2 = exact_set_cover(a, eo);
+  ASSERT_EQ(r1.status, ExactCoverStatus::kOptimal);
+  EXPECT_EQ(r1.views, r2.views);
+  EXPECT_EQ(r1.covered_points, r2.covered_points);
+}
+
+TEST(ExactCover, BranchAndBoundStopsOnTimeWithAValidBound) {
+  // About 40 views are needed: far too deep to refute in 0.2 s.
+  const auto a = random_matrix(2000, 150, 0.02, 9, true);
+  ExactCoverOptions eo;
+  eo.coverage_target = 0.95;
+  eo.time_limit = 0.2;
+  const auto r = exact_set_cover(a, eo);
+  EXPECT_EQ(r.status, ExactCoverStatus::kTimeLimit);
+  EXPECT_GE(r.covered_points, required_points(0.95, 2000));
+  EXPECT_LT(r.lower_bound, r.views.size());
+  EXPECT_GE(r.lower_bound, 1u);
+  EXPECT_LE(r.views.size(), greedy_set_cover(a, 150, 0.95).views.size());
+  EXPECT_LT(r.seconds, 20.0);  // stopped, not searched to the end (a loose functional check)
+}
+
 }  // namespace
 }  // namespace sightline
 
@@ -336,6 +417,7 @@ TEST(ExactCover, RefusesProgramsAboveTheSizeGuard) {
     for (std::size_t i = 5 * j; i < 5 * j + 5; ++i) dense[j * 200 + i] = 1;
   const auto a = sightline::VisibilityMatrix::from_dense(200, 40, dense);
   sightline::ExactCoverOptions o;
+  o.method = sightline::ExactCoverMethod::kIntegerProgram;
   o.coverage_target = 0.9;
   o.max_entries = 10;
   const auto r = sightline::exact_set_cover(a, o);

@@ -58,9 +58,9 @@ struct SetCoverOptions {
   std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = no limit
   std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
   int discard = 2;                    ///< g, elements discarded per round (>= 1)
-  int max_discard = 0;  ///< if > discard, the discard size grows by one per non-improving
-                        ///< round up to this, then cycles back to `discard`; 0 = fixed at
-                        ///< `discard`, as in the paper
+  int max_discard = 4;  ///< if > discard, the discard size grows by one per non-improving
+                        ///< round up to this, then cycles back to `discard`; <= discard (e.g.
+                        ///< 0) = fixed at `discard`, as in the paper
   int candidates = 4;   ///< k, the insertion picks uniformly among the k best columns (>= 1)
   int instances = 4;    ///< independent runs with seeds derive_seed(seed, i); best kept
   std::uint64_t seed = 0;
@@ -102,18 +102,32 @@ struct SetCoverResult {
                                            const SetCoverOptions& options);
 
 // ---------------------------------------------------------------------------------------------
-// Exact reference: integer program solved by CBC
+// Exact reference: branch and bound over bitsets (default) or the integer program (CBC)
+
+enum class ExactCoverMethod {
+  /// Combinatorial branch and bound over the columns (dominated columns dropped, submodular
+  /// window bound); fast when the optimum is a handful of views, as on real plans.
+  kBranchAndBound,
+  /// The integer program solved by CBC (identical points merged into weighted rows). Its root LP
+  /// cannot be interrupted by the time limit: see max_entries.
+  kIntegerProgram,
+};
+[[nodiscard]] const char* to_string(ExactCoverMethod method);
 
 struct ExactCoverOptions {
   double coverage_target = 0.9;  ///< fraction of points to cover, in (0, 1]
-  double time_limit = 60.0;      ///< seconds given to CBC; 0 = no limit
-  /// Adds a secondary reward of (covered points)/(M+1) to the objective, so that among the
-  /// optimal view counts the one covering the most points is preferred. Never trades a view.
+  double time_limit = 60.0;      ///< seconds; 0 = no limit
+  ExactCoverMethod method = ExactCoverMethod::kBranchAndBound;
+  /// Among the optimal view counts, prefer the set covering the most points (CBC: a secondary
+  /// reward of covered/(M+1) in the objective; branch and bound: a second search that raises the
+  /// target past each solution found). Never trades a view.
   bool maximize_coverage = false;
-  /// Programs with more covering entries (merged rows x views) are not handed to CBC: its root
-  /// LP cannot be interrupted by the time limit and took minutes on real plans (e.g. 327 views x
-  /// 33k merged rows). Status kTooLarge then. 0 = no limit.
+  /// kIntegerProgram only: programs with more covering entries (merged rows x views) are not
+  /// handed to CBC, whose root LP ignores the time limit and took minutes on real plans (e.g.
+  /// the 200 mm dragon: 268 views x 30k merged rows, over 400 s). Status kTooLarge then. 0 = no
+  /// limit.
   std::size_t max_entries = 400000;
+  int threads = 0;  ///< kBranchAndBound: threads for the root branches (0 = all)
 
   [[nodiscard]] std::string validate() const;
 };
@@ -121,7 +135,7 @@ struct ExactCoverOptions {
 enum class ExactCoverStatus {
   kTooLarge,    ///< not attempted: more than max_entries covering entries
   kOptimal,     ///< proved optimal
-  kTimeLimit,   ///< stopped on time with a solution; lower_bound is CBC's best bound
+  kTimeLimit,   ///< stopped on time with a solution; lower_bound is the best proved bound
   kNoSolution,  ///< stopped (time / numerics) before any solution was found
   kInfeasible,  ///< the target exceeds what all columns together cover
 };
@@ -132,15 +146,20 @@ struct ExactCoverResult {
   std::vector<std::size_t> views;  ///< best solution's columns, ascending
   std::size_t covered_points = 0;
   double coverage = 0.0;
-  std::size_t lower_bound = 0;  ///< proved lower bound on the number of views
-  std::size_t merged_rows = 0;  ///< rows of the program after merging identical points
-  std::size_t variables = 0;    ///< binary variables of the program
+  std::size_t lower_bound = 0;        ///< proved lower bound on the number of views
+  std::size_t merged_rows = 0;        ///< rows of the program after merging identical points
+  std::size_t variables = 0;          ///< kIntegerProgram: variables of the program
+  std::size_t dominated_columns = 0;  ///< kBranchAndBound: columns dropped as dominated
+  std::uint64_t nodes = 0;            ///< kBranchAndBound: search nodes (approximate, per 1024)
+  ExactCoverMethod method = ExactCoverMethod::kBranchAndBound;
   double seconds = 0.0;
 };
 
-/// Minimum number of views reaching the target. Points with identical sets of covering views
-/// become one weighted row; points covered by no view are dropped. Throws sightline::Error on
-/// invalid options. CBC calls are serialised inside the library (CBC keeps global state).
+/// Minimum number of views reaching the target, starting from the plain greedy's solution; on a
+/// time limit, the best solution found and the proved lower bound. Throws sightline::Error on
+/// invalid options. The view count and bound do not depend on the thread count (nor does the
+/// solution, unless the time limit stopped the search). CBC calls are serialised inside the
+/// library (CBC keeps global state).
 [[nodiscard]] ExactCoverResult exact_set_cover(const VisibilityMatrix& a,
                                                const ExactCoverOptions& options);
 

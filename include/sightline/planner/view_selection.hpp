@@ -17,9 +17,10 @@
 namespace sightline {
 
 struct ViewSelectionOptions {
-  SetCoverOptions cover;                      ///< eta_vis 0.9, t_scp 10 s, g 2, k 4 (Table III)
-  bool certify = false;                       ///< also solve the exact integer program (CBC)
-  double certify_time_limit = 60;             ///< s, for CBC
+  SetCoverOptions cover;           ///< eta_vis 0.9, t_scp 10 s, g 2, k 4 (Table III)
+  bool certify = false;            ///< also solve the set cover exactly (optimum or bound)
+  double certify_time_limit = 60;  ///< s, for the exact solver
+  ExactCoverMethod certify_method = ExactCoverMethod::kBranchAndBound;
   TourOptions tour;                           ///< t_rtsp 10 s, g 2, k 4 (Table III)
   double linear_speed = 0.25;                 ///< m/s, task-space tour without a cell
   double angular_speed = 1.5707963267948966;  ///< rad/s (90 deg/s)
