@@ -20,6 +20,8 @@ class CostTable {
   [[nodiscard]] std::size_t size(std::size_t t) const { return offset_[t + 1] - offset_[t]; }
   /// Node of configuration c of target t (home is node 0).
   [[nodiscard]] std::size_t node(std::size_t t, std::size_t c) const { return offset_[t] + c; }
+  /// True if all node-to-node costs are in the table (operator() is a lookup).
+  [[nodiscard]] bool tabulated() const { return !table_.empty(); }
   [[nodiscard]] double operator()(std::size_t a, std::size_t b) const {
     return table_.empty() ? (*cost_)(*configs_[a], *configs_[b]) : table_[a * configs_.size() + b];
   }

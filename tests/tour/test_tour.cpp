@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <vector>
 
@@ -15,9 +16,19 @@
 namespace sightline {
 namespace {
 
+// Independent cost of a move: max_j |a_j - b_j| / omega_j, written out.
+double move_time(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
+  double m = 0.0;
+  for (Eigen::Index j = 0; j < a.size(); ++j) m = std::max(m, std::abs(a[j] - b[j]) / w[j]);
+  return m;
+}
+
+using Oracle = std::function<double(const Eigen::VectorXd&, const Eigen::VectorXd&)>;
+
 struct Instance {
   TourProblem problem;
   Eigen::VectorXd omega;
+  Oracle oracle;  // independent cost of a move (the problem's cost, written out in the test)
 };
 
 Instance random_instance(std::size_t targets, std::size_t max_configs, std::uint64_t seed,
@@ -38,14 +49,21 @@ Instance random_instance(std::size_t targets, std::size_t max_configs, std::uint
     for (std::size_t c = 0; c < nc; ++c) cluster.push_back(random_config());
   }
   in.problem.cost = axis_time_cost(in.omega);
+  in.oracle = [w = in.omega](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return move_time(a, b, w);
+  };
   return in;
 }
 
-// Independent cost of a move: max_j |a_j - b_j| / omega_j, written out.
-double move_time(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
-  double m = 0.0;
-  for (Eigen::Index j = 0; j < a.size(); ++j) m = std::max(m, std::abs(a[j] - b[j]) / w[j]);
-  return m;
+// The same instance with an asymmetric cost: moving up axis 0 costs extra (a -> b and b -> a
+// differ by 0.7 |b_0 - a_0|, so reversing a stretch of the tour changes its inner legs).
+Instance asymmetric_instance(std::size_t targets, std::size_t max_configs, std::uint64_t seed) {
+  Instance in = random_instance(targets, max_configs, seed);
+  in.oracle = [w = in.omega](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return move_time(a, b, w) + 0.7 * std::max(0.0, b[0] - a[0]);
+  };
+  in.problem.cost = in.oracle;
+  return in;
 }
 
 // Checks the tour visits every target once with a valid configuration and that its cost and
@@ -66,7 +84,7 @@ double check_tour(const Instance& in, const Tour& tour) {
   for (std::size_t i = 0; i <= n && i < tour.leg_costs.size(); ++i) {
     const Eigen::VectorXd* cur =
         i < n ? &p.targets[tour.order[i]][tour.configuration[tour.order[i]]] : &p.home;
-    const double leg = move_time(*prev, *cur, in.omega);
+    const double leg = in.oracle(*prev, *cur);
     EXPECT_NEAR(tour.leg_costs[i], leg, 1e-12);
     total += leg;
     prev = cur;
@@ -87,10 +105,10 @@ double brute_force(const Instance& in) {
       double c = 0.0;
       const Eigen::VectorXd* prev = &p.home;
       for (std::size_t t : perm) {
-        c += move_time(*prev, p.targets[t][cfg[t]], in.omega);
+        c += in.oracle(*prev, p.targets[t][cfg[t]]);
         prev = &p.targets[t][cfg[t]];
       }
-      c += move_time(*prev, p.home, in.omega);
+      c += in.oracle(*prev, p.home);
       best = std::min(best, c);
       std::size_t d = 0;
       while (d < n && ++cfg[d] == p.targets[d].size()) cfg[d++] = 0;
@@ -181,8 +199,225 @@ TEST(Tour, VnsReachesHeldKarpOptimum) {
   std::printf("VNS optimal on %d of %d instances\n", optimal, count);
 }
 
+TEST(Tour, HeldKarpAndVnsOnAsymmetricCosts) {
+  // Held-Karp against brute force, then the VNS (2-opt included) against Held-Karp, with a
+  // cost that differs between a -> b and b -> a.
+  for (std::uint64_t s = 0; s < 16; ++s) {
+    const auto in = asymmetric_instance(1 + s % 6, 1 + s % 3, derive_seed(6, s));
+    EXPECT_NEAR(check_tour(in, held_karp_tour(in.problem)), brute_force(in), 1e-9) << s;
+  }
+  int optimal = 0;
+  const int count = 60;
+  for (int s = 0; s < count; ++s) {
+    const std::size_t n = 2 + static_cast<std::size_t>(s) % 9;            // 2..10 targets
+    const std::size_t configs = 1 + static_cast<std::size_t>(s * 5) % 6;  // 1..6
+    const auto in = asymmetric_instance(n, configs, derive_seed(8, static_cast<std::uint64_t>(s)));
+    const Tour hk = held_karp_tour(in.problem);
+    check_tour(in, hk);
+    const TourResult vns = vns_tour(in.problem, budget_options(static_cast<std::uint64_t>(s)));
+    const double cost = check_tour(in, vns.tour);
+    EXPECT_GE(cost, hk.cost - 1e-9) << s;
+    if (cost <= hk.cost + 1e-9) ++optimal;
+  }
+  EXPECT_GE(optimal, 57) << optimal << " of " << count;
+  std::printf("VNS optimal on %d of %d asymmetric instances\n", optimal, count);
+}
+
+// A tour as its visited (target, configuration) stops, home implied at both ends.
+using Stops = std::vector<std::pair<std::size_t, std::size_t>>;
+
+Stops stops_of(const Tour& tour) {
+  Stops s;
+  for (std::size_t t : tour.order) s.emplace_back(t, tour.configuration[t]);
+  return s;
+}
+
+// Closed cost of the stops, recomputed with the instance's oracle.
+double stops_cost(const Instance& in, const Stops& stops) {
+  const auto& p = in.problem;
+  double c = 0.0;
+  const Eigen::VectorXd* prev = &p.home;
+  for (const auto& [t, k] : stops) {
+    c += in.oracle(*prev, p.targets[t][k]);
+    prev = &p.targets[t][k];
+  }
+  return c + in.oracle(*prev, p.home);
+}
+
+Tour random_tour(const Instance& in, std::uint64_t seed) {
+  Rng rng(seed);
+  const std::size_t n = in.problem.targets.size();
+  std::vector<std::size_t> order(n), configuration(n);
+  std::iota(order.begin(), order.end(), 0);
+  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[uniform_index(rng, i)]);
+  for (std::size_t t = 0; t < n; ++t)
+    configuration[t] = uniform_index(rng, in.problem.targets[t].size());
+  return make_tour(in.problem, order, configuration);
+}
+
+// Largest saving of one reversal of stops[i..j] (configurations kept), by full recosting.
+double best_reversal_saving(const Instance& in, const Stops& stops) {
+  const double base = stops_cost(in, stops);
+  double best = 0.0;
+  for (std::size_t i = 0; i < stops.size(); ++i)
+    for (std::size_t j = i + 1; j < stops.size(); ++j) {
+      Stops s = stops;
+      std::reverse(s.begin() + static_cast<std::ptrdiff_t>(i),
+                   s.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+      best = std::max(best, base - stops_cost(in, s));
+    }
+  return best;
+}
+
+// Largest saving of one or-opt move: 1..max_segment consecutive stops moved to another place,
+// forward or reversed; a single stop may take any configuration of its target.
+double best_or_opt_saving(const Instance& in, const Stops& stops, std::size_t max_segment) {
+  const double base = stops_cost(in, stops);
+  double best = 0.0;
+  for (std::size_t len = 1; len <= max_segment; ++len)
+    for (std::size_t i = 0; i + len <= stops.size(); ++i) {
+      Stops rest = stops;
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i),
+                 rest.begin() + static_cast<std::ptrdiff_t>(i + len));
+      const Stops segment(stops.begin() + static_cast<std::ptrdiff_t>(i),
+                          stops.begin() + static_cast<std::ptrdiff_t>(i + len));
+      std::vector<Stops> variants{segment, Stops(segment.rbegin(), segment.rend())};
+      if (len == 1)
+        for (std::size_t k = 0; k < in.problem.targets[segment[0].first].size(); ++k)
+          variants.push_back({{segment[0].first, k}});
+      for (const Stops& v : variants)
+        for (std::size_t at = 0; at <= rest.size(); ++at) {
+          Stops s = rest;
+          s.insert(s.begin() + static_cast<std::ptrdiff_t>(at), v.begin(), v.end());
+          best = std::max(best, base - stops_cost(in, s));
+        }
+    }
+  return best;
+}
+
+TEST(LocalSearch, NeverWorseAndLocallyOptimal) {
+  // From random tours, symmetric and asymmetric costs: 2-opt alone, or-opt alone and the
+  // default mix never make a tour costlier, keep it valid, and stop where no move of theirs
+  // (checked by brute force with full recosting) saves anything.
+  LocalSearchOptions two_opt_only, or_opt_only, both;
+  two_opt_only.max_segment = 0;
+  two_opt_only.optimize_configurations = false;
+  or_opt_only.two_opt = false;
+  or_opt_only.optimize_configurations = false;
+  for (std::uint64_t s = 0; s < 24; ++s) {
+    const std::size_t n = 3 + (s % 4) * 8;  // 3, 11, 19, 27 targets
+    const std::size_t configs = 1 + s % 5;
+    const auto in = s % 2 ? asymmetric_instance(n, configs, derive_seed(9, s))
+                          : random_instance(n, configs, derive_seed(9, s));
+    const Tour start = random_tour(in, derive_seed(10, s));
+    const double before = check_tour(in, start);
+
+    const Tour a = improve_tour(in.problem, start, two_opt_only);
+    const double cost_a = check_tour(in, a);
+    EXPECT_LE(cost_a, before + 1e-9) << s;
+    EXPECT_EQ(a.configuration, start.configuration) << s;
+    EXPECT_LE(best_reversal_saving(in, stops_of(a)), 1e-9) << s;
+    if (n > 3) {
+      EXPECT_LT(cost_a, before - 1e-9) << s;  // random tours are far from optimal
+    }
+
+    const Tour b = improve_tour(in.problem, start, or_opt_only);
+    const double cost_b = check_tour(in, b);
+    EXPECT_LE(cost_b, before + 1e-9) << s;
+    EXPECT_LE(best_or_opt_saving(in, stops_of(b), 3), 1e-9) << s;
+    if (n > 3) {
+      EXPECT_LT(cost_b, before - 1e-9) << s;
+    }
+
+    const Tour c = improve_tour(in.problem, start, both);
+    const double cost_c = check_tour(in, c);
+    EXPECT_LE(cost_c, before + 1e-9) << s;
+    EXPECT_LE(best_reversal_saving(in, stops_of(c)), 1e-9) << s;
+    EXPECT_LE(best_or_opt_saving(in, stops_of(c), 3), 1e-9) << s;
+    EXPECT_GE(optimize_configurations(in.problem, c.order).cost, cost_c - 1e-9) << s;
+    // A second call finds nothing more.
+    EXPECT_NEAR(improve_tour(in.problem, c, both).cost, cost_c, 1e-12) << s;
+  }
+}
+
+// 16 points on the ellipse (cos a, sin(a) / 2), a = 2 pi k / 16: home at k = 0 and one target
+// (one configuration) at each k = 1..15, target k - 1. The start visits k = 1, 2, 3, then 12,
+// 11, ..., 4 backwards, then 13, 14, 15: the tour crosses itself twice, and no or-opt move
+// (segments of up to 3, either way round, anywhere) helps; reversing the stretch 12..4 does.
+// Cost: the chord length, times `clockwise` for a move turning clockwise around the centre.
+Instance crossed_ellipse(double clockwise, Tour& start) {
+  Instance in;
+  in.oracle = [clockwise](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const double turn = a[0] * b[1] - a[1] * b[0];  // > 0: counterclockwise
+    return (b - a).norm() * (turn < 0 ? clockwise : 1.0);
+  };
+  in.problem.cost = in.oracle;
+  const auto point = [](int k) {
+    return Eigen::Vector2d(std::cos(2 * M_PI * k / 16), 0.5 * std::sin(2 * M_PI * k / 16));
+  };
+  in.problem.home = point(0);
+  for (int k = 1; k < 16; ++k) in.problem.targets.push_back({point(k)});
+  std::vector<std::size_t> order{0, 1, 2};
+  for (std::size_t t = 11; t >= 3; --t) order.push_back(t);
+  for (std::size_t t = 12; t < 15; ++t) order.push_back(t);
+  start = make_tour(in.problem, order, std::vector<std::size_t>(15, 0));
+  return in;
+}
+
+TEST(LocalSearch, ReversalUncrossesAnEllipse) {
+  std::vector<std::size_t> ccw(15);  // the optimum: round the ellipse counterclockwise
+  std::iota(ccw.begin(), ccw.end(), 0);
+  LocalSearchOptions two_opt_only, or_opt_only;
+  two_opt_only.max_segment = 0;
+  or_opt_only.two_opt = false;
+  Tour start;
+  const Instance in = crossed_ellipse(1.0, start);
+  const double optimum = held_karp_tour(in.problem, 15).cost;
+  EXPECT_NEAR(make_tour(in.problem, ccw, std::vector<std::size_t>(15, 0)).cost, optimum, 1e-9);
+  EXPECT_GT(check_tour(in, start), optimum + 1.0);
+  // Only a reversal helps: or-opt alone leaves the tour as it is, 2-opt alone uncrosses it.
+  EXPECT_LE(best_or_opt_saving(in, stops_of(start), 3), 1e-9);
+  EXPECT_EQ(improve_tour(in.problem, start, or_opt_only).order, start.order);
+  for (const auto& o : {two_opt_only, LocalSearchOptions{}}) {
+    const Tour a = improve_tour(in.problem, start, o);
+    EXPECT_NEAR(check_tour(in, a), optimum, 1e-9);
+  }
+
+  // Clockwise moves cost 3x: the reversal now also turns the inner legs the cheap way round,
+  // which only an exact (asymmetric) 2-opt delta sees.
+  const Instance asym = crossed_ellipse(3.0, start);
+  const double asym_optimum = held_karp_tour(asym.problem, 15).cost;
+  EXPECT_NEAR(asym_optimum, optimum, 1e-9);  // the same tour, all moves counterclockwise
+  const Tour a = improve_tour(asym.problem, start, two_opt_only);
+  EXPECT_LE(best_reversal_saving(asym, stops_of(a)), 1e-9);
+  const Tour d = improve_tour(asym.problem, start);
+  EXPECT_NEAR(check_tour(asym, d), asym_optimum, 1e-9);
+  EXPECT_EQ(d.order, ccw);
+  EXPECT_NEAR(vns_tour(asym.problem, budget_options(3)).tour.cost, asym_optimum, 1e-9);
+}
+
+TEST(LocalSearch, TrivialToursAndValidation) {
+  const auto in = random_instance(2, 3, 21);
+  const Tour start = random_tour(in, 1);
+  const Tour t = improve_tour(in.problem, start);
+  EXPECT_NEAR(check_tour(in, t), held_karp_tour(in.problem).cost, 1e-9);
+  const auto one = random_instance(1, 4, 22);
+  EXPECT_NEAR(check_tour(one, improve_tour(one.problem, random_tour(one, 2))),
+              held_karp_tour(one.problem).cost, 1e-12);
+  TourProblem none = in.problem;
+  none.targets.clear();
+  EXPECT_DOUBLE_EQ(improve_tour(none, make_tour(none, {}, {})).cost, 0.0);
+  LocalSearchOptions bad;
+  bad.max_segment = -1;
+  EXPECT_FALSE(bad.validate().empty());
+  EXPECT_THROW((void)improve_tour(in.problem, start, bad), Error);
+  Tour broken = start;
+  broken.order = {0, 0};
+  EXPECT_THROW((void)improve_tour(in.problem, broken), Error);
+}
+
 TEST(Tour, PaperModeIsValid) {
-  // The paper's scheme alone: fixed gap 2, no relocation search (configuration DP kept).
+  // The paper's scheme alone: fixed gap 2, no local search (configuration DP kept).
   int optimal = 0;
   for (int s = 0; s < 30; ++s) {
     const auto in = random_instance(2 + static_cast<std::size_t>(s) % 7, 1 + s % 4,

@@ -76,6 +76,21 @@ struct Tour {
 /// configurations. Throws sightline::Error for more than `max_targets` (<= 20) targets.
 [[nodiscard]] Tour held_karp_tour(const TourProblem& problem, std::size_t max_targets = 14);
 
+struct LocalSearchOptions {
+  bool two_opt = true;  ///< 2-opt: reverse a segment of the order (configurations kept)
+  int max_segment = 3;  ///< or-opt: move 1..max_segment consecutive targets elsewhere, possibly
+                        ///< reversed (a single one re-chooses its configuration); 0 = none
+  bool optimize_configurations = true;  ///< alternate with the configuration DP while it pays
+
+  [[nodiscard]] std::string validate() const;
+};
+
+/// The local search of vns_tour on a given tour: 2-opt and or-opt moves (exact for asymmetric
+/// costs) to a local optimum, alternated with the configuration DP while the cost drops.
+/// Deterministic; never returns a costlier tour. Throws sightline::Error if the tour is invalid.
+[[nodiscard]] Tour improve_tour(const TourProblem& problem, const Tour& tour,
+                                const LocalSearchOptions& options = {});
+
 struct TourOptions {
   double time_limit = 10.0;           ///< t_max, seconds per instance; 0 = no time limit
   std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = none
@@ -86,8 +101,8 @@ struct TourOptions {
                        ///< paper)
   int candidates = 4;  ///< k, the insertion picks uniformly among the k cheapest successors
   int instances = 4;   ///< independent runs with seeds derive_seed(seed, i); best kept
-  bool local_search = true;  ///< improve every candidate by relocating single targets (with
-                             ///< their best configuration at the new place) while it pays
+  bool local_search = true;  ///< improve every candidate by the moves of improve_tour (2-opt,
+                             ///< or-opt of 1-3 targets) with the default LocalSearchOptions
   bool optimize_configurations = true;  ///< re-choose configurations of every candidate by the
                                         ///< layered shortest path (exact for its order)
   std::uint64_t seed = 0;
