@@ -203,8 +203,14 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
           const std::size_t g = sim.visibility.column(v).size();
           if (g > climb_gain) climb_gain = g, winner = v;
         }
-        if (winner == perturbed.size()) break;  // a local optimum at this scale
-        pose = perturbed[winner];
+        if (winner == perturbed.size()) {  // a local optimum at this scale: look closer
+          round.shift *= options.climb_scale;
+          round.depth_shift *= options.climb_scale;
+          round.tilt_deg *= options.climb_scale;
+          for (double& roll : round.rolls_deg) roll *= options.climb_scale;
+          continue;
+        }
+        pose = perturbed[winner];  // moved: try the same scale again from here
         SimulationResult full =
             simulate_views(scene, scanner, std::vector<Pose>{pose}, sim_options);
         st.rays_cast += full.rays_cast;
@@ -212,10 +218,6 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
         climb = candidates.views.size();
         candidates.views.push_back(pose);
         candidates.visibility.append_columns(full.visibility);
-        round.shift *= options.climb_scale;
-        round.depth_shift *= options.climb_scale;
-        round.tilt_deg *= options.climb_scale;
-        for (double& roll : round.rolls_deg) roll *= options.climb_scale;
       }
       if (s == 0 || climb_gain > chosen_gain) chosen = climb, chosen_gain = climb_gain;
     }

@@ -54,8 +54,9 @@ struct RefinementOptions {
   double depth_shift = 0.060;  ///< m, shifts along the optical axis (+-); 0 = none
   std::vector<double> rolls_deg = {30, -30, 60, -60, 90};  ///< rolls about the optical axis
   double tilt_deg = 15.0;  ///< tilts about the image axes through the middle of the DOF (+-)
-  /// Hill climbing per step: after a perturbation wins, perturb the winner again, with every
-  /// perturbation scaled by `climb_scale`, up to this many further rounds (0 = one round only).
+  /// Hill climbing per step (a compass search): when a perturbation wins, move there and perturb
+  /// again at the same scale; when none wins, scale every perturbation by `climb_scale`. This
+  /// many further rounds after the first (0 = one round only).
   int climb_rounds = 6;
   double climb_scale = 0.5;
   /// Perturbations are scored on this seeded random fraction of the uncovered points (the
