@@ -98,6 +98,17 @@ BitProblem reduce(const VisibilityMatrix& a, std::size_t required, std::size_t& 
   return p;
 }
 
+// The candidates after position `from` of `cands` that still add points to `covered`, with their
+// gains w.r.t. it, sorted by gain.
+void children(const BitProblem& p, std::span<const Candidate> cands, std::size_t from,
+              const std::uint64_t* covered, std::vector<Candidate>& out) {
+  out.clear();
+  for (std::size_t t = from; t < cands.size(); ++t)
+    if (const std::uint32_t g = p.gain(cands[t].column, covered); g > 0)
+      out.push_back({g, cands[t].column});
+  std::sort(out.begin(), out.end(), by_gain);
+}
+
 enum class Outcome { kFound, kRefuted, kTimedOut };
 
 // Shared by the root branches of one decision: the lowest root branch that found a solution
@@ -158,11 +169,7 @@ class Searcher {
         continue;
       }
       std::vector<Candidate>& child = lists_[depth + 1];
-      child.clear();
-      for (std::size_t t = i + 1; t < cands.size(); ++t)
-        if (const std::uint32_t g = p_.gain(cands[t].column, cov.data()); g > 0)
-          child.push_back({g, cands[t].column});
-      std::sort(child.begin(), child.end(), by_gain);
+      children(p_, cands, i + 1, cov.data(), child);
       const Outcome o = dfs(depth + 1, left - 1, weight2, child);
       if (o != Outcome::kRefuted) return o;
     }
@@ -247,10 +254,7 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
             const std::uint64_t* col = p.column(root[i].column);
             std::copy(col, col + p.words, cov.begin());
             std::vector<Candidate>& child = s.list(1);
-            for (std::size_t t = i + 1; t < root.size(); ++t)
-              if (const std::uint32_t g = p.gain(root[t].column, cov.data()); g > 0)
-                child.push_back({g, root[t].column});
-            std::sort(child.begin(), child.end(), by_gain);
+            children(p, root, i + 1, cov.data(), child);
             o = s.dfs(1, picks - 1, root[i].gain, child);
           }
           per_branch[i].outcome = o;

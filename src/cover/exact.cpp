@@ -67,7 +67,10 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
   result.method = options.method;
   const std::size_t m = a.num_points();
   const std::size_t required = required_points(options.coverage_target, m);
-  const detail::PointColumns pc(a);
+  std::vector<std::uint8_t> seen_by_some(m, 0);
+  for (std::uint32_t r : a.row_indices()) seen_by_some[r] = 1;
+  const auto coverable = static_cast<std::size_t>(
+      std::count(seen_by_some.begin(), seen_by_some.end(), std::uint8_t{1}));
 
   const auto finish = [&](std::vector<std::size_t> views) {
     std::sort(views.begin(), views.end());
@@ -83,7 +86,7 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
     return result;
   };
 
-  if (required > pc.coverable()) {
+  if (required > coverable) {
     result.status = ExactCoverStatus::kInfeasible;
     return finish({});
   }
@@ -109,7 +112,9 @@ ExactCoverResult exact_set_cover(const VisibilityMatrix& a, const ExactCoverOpti
     return result;
   }
 
-  // Merge points with identical covering sets: sort coverable points by their column lists.
+  // The integer program. Merge points with identical covering sets: sort coverable points by
+  // their column lists.
+  const detail::PointColumns pc(a);
   std::vector<std::uint32_t> points;
   for (std::size_t i = 0; i < m; ++i)
     if (!pc.of(i).empty()) points.push_back(static_cast<std::uint32_t>(i));
