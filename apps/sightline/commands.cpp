@@ -218,6 +218,7 @@ ViewPlannerOptions planner_options(const CommonOptions& common, const PlanComman
   o.refinement.steps = p.refine_steps;
   o.refinement.climb_rounds = p.climb_rounds;
   o.refinement.starts = p.refine_starts;
+  o.refinement.race_rounds = p.race_rounds;
   o.refinement.depth_shift = parse_length(p.depth_shift);
   o.refinement.shift = parse_length(p.refine_shift);
   o.refinement.tilt_deg = rad2deg(parse_angle(p.refine_tilt));

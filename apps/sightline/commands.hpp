@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sightline/viewpoints/sparse_sampling.hpp"
+
 namespace sightline::cli {
 
 struct CommonOptions {
@@ -33,8 +35,9 @@ struct PlanCommandOptions {
   std::string delta_d;     ///< "" = eq. (3)
   std::string delta_beta;  ///< "" = min(fov)/4
   int refine_steps = 20;
-  int refine_starts = 1;              ///< hill climbs per refined view, from the best columns
-  int climb_rounds = 6;               ///< hill-climbing rounds per refined view
+  int refine_starts = RefinementOptions{}.starts;       ///< climbs raced per refined view
+  int race_rounds = RefinementOptions{}.race_rounds;    ///< rounds of the race before one climbs on
+  int climb_rounds = RefinementOptions{}.climb_rounds;  ///< safety bound on rounds per climb
   std::string depth_shift = "60mm";   ///< refinement shifts along the optical axis
   std::string refine_shift = "80mm";  ///< refinement shifts along the image axes
   std::string refine_tilt = "15deg";  ///< refinement tilts about the image axes

@@ -80,14 +80,19 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   plan_cmd
       ->add_option("--climb", plan.climb_rounds,
-                   "Hill-climbing rounds per refined view (perturbations halve each round)")
+                   "Safety bound on hill-climbing rounds per climb (a climb ends when three "
+                   "rounds in a row at halving scales find nothing better)")
       ->check(CLI::NonNegativeNumber);
   plan_cmd->add_option("--depth-shift", plan.depth_shift,
                        "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
   plan_cmd
       ->add_option("--refine-starts", plan.refine_starts,
-                   "Hill climbs per refined view, from the best columns (multi-start)")
+                   "Climbs raced per refined view, from the best columns (1 = a single climb)")
       ->check(CLI::PositiveNumber);
+  plan_cmd
+      ->add_option("--race-rounds", plan.race_rounds,
+                   "Rounds each raced climb takes before the leader climbs on alone")
+      ->check(CLI::NonNegativeNumber);
   plan_cmd->add_option("--refine-shift", plan.refine_shift,
                        "Refinement shifts along the image axes");
   plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
@@ -124,9 +129,11 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
   bench_cmd->add_option("--climb", bench.plan.climb_rounds,
-                        "Hill-climbing rounds per refined view");
+                        "Safety bound on hill-climbing rounds per climb");
   bench_cmd->add_option("--refine-starts", bench.plan.refine_starts,
-                        "Hill climbs per refined view");
+                        "Climbs raced per refined view");
+  bench_cmd->add_option("--race-rounds", bench.plan.race_rounds,
+                        "Rounds of the race before the leader climbs on alone");
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");

@@ -49,6 +49,9 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
                        {"delta_beta_deg", rad2deg(plan.sparse_stats.delta_beta)},
                        {"refine_steps", o.method == ViewMethod::kSparse ? o.refinement.steps : 0},
                        {"climb_rounds", o.refinement.climb_rounds},
+                       {"climb_shrinks", o.refinement.climb_shrinks},
+                       {"refine_starts", o.refinement.starts},
+                       {"race_rounds", o.refinement.race_rounds},
                        {"evaluation_views", o.evaluation_views}};
   json vps = json::array();
   const VisibilityMatrix& a = plan.candidates.visibility;

@@ -107,6 +107,8 @@ std::string RefinementOptions::validate() const {
   if (!(depth_shift >= 0) || !std::isfinite(depth_shift))
     return "refinement depth shift must be >= 0";
   if (climb_rounds < 0) return "climb rounds must be >= 0";
+  if (climb_shrinks < 0) return "climb shrinks must be >= 0";
+  if (race_rounds < 0) return "race rounds must be >= 0";
   if (starts < 1) return "refinement starts must be >= 1";
   if (!(sample_fraction > 0 && sample_fraction <= 1)) return "sample fraction must be in (0, 1]";
   if (!(climb_scale > 0 && climb_scale <= 1)) return "climb scale must be in (0, 1]";
@@ -159,17 +161,58 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;
-  auto gain_of = [&](std::span<const std::uint32_t> col) {
-    std::size_t g = 0;
-    for (std::uint32_t r : col) g += covered[r] ? 0 : 1;
-    return g;
+  // Perturbations are scored against the still-uncovered scored points only (their gain is all a
+  // step needs); the poses a climb moves to are then simulated fully and become candidates.
+  SimulationOptions masked = sim_options;
+  masked.point_mask = uncovered;
+
+  // One compass-search climb: where it is, its gain on the masked points, its perturbation scale.
+  struct Climb {
+    std::size_t column = 0;  // the candidate column it started from
+    Pose pose;
+    std::size_t gain = 0;
+    RefinementOptions scale;
+    std::vector<Pose> moves;
+    int rounds = 0, shrinks = 0;
+    [[nodiscard]] bool done(const RefinementOptions& o) const {
+      return rounds > o.climb_rounds || shrinks > o.climb_shrinks;
+    }
   };
+  auto start_at = [&](std::size_t column) {
+    Climb c;
+    c.column = column;
+    c.pose = candidates.views[column];
+    for (std::uint32_t r : candidates.visibility.column(column)) c.gain += uncovered[r];
+    c.scale = options;
+    return c;
+  };
+  auto climb_round = [&](Climb& c) {
+    ++c.rounds;
+    const auto perturbed = refinement_perturbations(c.pose, scanner, c.scale);
+    const BestView best = best_view(scene, scanner, perturbed, masked, c.gain);
+    st.views_simulated += best.views_cast;
+    st.views_bounded += perturbed.size() - best.views_cast;
+    st.rays_cast += best.rays_cast;
+    if (best.index == perturbed.size()) {  // a local optimum at this scale: look closer
+      ++c.shrinks;
+      c.scale.shift *= options.climb_scale;
+      c.scale.depth_shift *= options.climb_scale;
+      c.scale.tilt_deg *= options.climb_scale;
+      for (double& roll : c.scale.rolls_deg) roll *= options.climb_scale;
+      return;
+    }
+    c.gain = best.visible;  // moved: try the same scale again from here
+    c.pose = perturbed[best.index];
+    c.moves.push_back(c.pose);
+  };
+
   for (int step = 0; step < options.steps; ++step) {
     const VisibilityMatrix& a = candidates.visibility;
-    // The `starts` best columns by new coverage (ties: lowest index) seed the hill climbs.
+    // The `starts` best columns by new coverage (ties: lowest index) start the climbs.
     std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)
     for (std::size_t j = 0; j < a.num_views(); ++j) {
-      const std::size_t g = gain_of(a.column(j));
+      std::size_t g = 0;
+      for (std::uint32_t r : a.column(j)) g += covered[r] ? 0 : 1;
       if (g > 0) ranked.emplace_back(g, j);
     }
     if (ranked.empty()) break;  // nothing adds coverage
@@ -178,50 +221,33 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
                       [](const auto& x, const auto& y) {
                         return x.first != y.first ? x.first > y.first : x.second < y.second;
                       });
-    const std::size_t best_j = ranked[0].second;
     ++st.steps;
-    // Perturbations are simulated against the still-uncovered points only (their gain is all the
-    // step needs); the winner of a round is then simulated fully and becomes a candidate.
     for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
-    SimulationOptions masked = sim_options;
-    masked.point_mask = uncovered;
-    std::size_t chosen = best_j;
-    std::size_t chosen_gain = 0;  // gain on the scored points, comparable with the perturbations'
-    for (std::size_t s = 0; s < starts; ++s) {
-      std::size_t climb = ranked[s].second;
-      std::size_t climb_gain = 0;
-      for (std::uint32_t r : a.column(climb)) climb_gain += uncovered[r];
-      Pose pose = candidates.views[climb];
-      RefinementOptions round = options;
-      for (int r = 0; r <= options.climb_rounds; ++r) {
-        const auto perturbed = refinement_perturbations(pose, scanner, round);
-        SimulationResult sim = simulate_views(scene, scanner, perturbed, masked);
-        st.views_simulated += perturbed.size();
-        st.rays_cast += sim.rays_cast;
-        std::size_t winner = perturbed.size();
-        for (std::size_t v = 0; v < perturbed.size(); ++v) {
-          const std::size_t g = sim.visibility.column(v).size();
-          if (g > climb_gain) climb_gain = g, winner = v;
-        }
-        if (winner == perturbed.size()) {  // a local optimum at this scale: look closer
-          round.shift *= options.climb_scale;
-          round.depth_shift *= options.climb_scale;
-          round.tilt_deg *= options.climb_scale;
-          for (double& roll : round.rolls_deg) roll *= options.climb_scale;
-          continue;
-        }
-        pose = perturbed[winner];  // moved: try the same scale again from here
-        SimulationResult full =
-            simulate_views(scene, scanner, std::vector<Pose>{pose}, sim_options);
-        st.rays_cast += full.rays_cast;
-        ++st.views_simulated;
-        climb = candidates.views.size();
-        candidates.views.push_back(pose);
-        candidates.visibility.append_columns(full.visibility);
-      }
-      if (s == 0 || climb_gain > chosen_gain) chosen = climb, chosen_gain = climb_gain;
+
+    // A race: each start climbs race_rounds rounds; the leader (largest gain, ties: the better
+    // ranked start) climbs on to the end. One start: a single climb.
+    Climb lead = start_at(ranked[0].second);
+    for (int r = 0; r < options.race_rounds && starts > 1 && !lead.done(options); ++r) {
+      climb_round(lead);
     }
-    if (chosen != best_j) ++st.improved;
+    for (std::size_t s = 1; s < starts; ++s) {
+      Climb c = start_at(ranked[s].second);
+      for (int r = 0; r < options.race_rounds && !c.done(options); ++r) climb_round(c);
+      if (c.gain > lead.gain) lead = std::move(c);
+    }
+    while (!lead.done(options)) climb_round(lead);
+
+    std::size_t chosen = lead.column;
+    if (!lead.moves.empty()) {
+      // Every pose the leader moved to becomes a candidate, all simulated on all points at once.
+      SimulationResult full = simulate_views(scene, scanner, lead.moves, sim_options);
+      st.rays_cast += full.rays_cast;
+      st.views_simulated += lead.moves.size();
+      candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
+      candidates.visibility.append_columns(full.visibility);
+      chosen = candidates.views.size() - 1;
+    }
+    if (chosen != ranked[0].second) ++st.improved;
     for (std::uint32_t r : candidates.visibility.column(chosen)) covered[r] = 1;
   }
   st.seconds = seconds_since(t0);

@@ -83,9 +83,39 @@ struct SimulationScene::Impl {
     }
   }
 
-  /// Internal indices of the points within radius of c, ascending.
+  /// The points of each cell, as ranges [start[k], start[k+1]) of `items` (internal indices);
+  /// items empty = the identity (every point: the scene's own cell table).
+  struct CellTable {
+    std::span<const std::uint32_t> start;
+    std::span<const std::uint32_t> items;
+  };
+  [[nodiscard]] CellTable all_points() const { return {cell_start, {}}; }
+
+  /// The cell table of the points with mask[original index] != 0, into the given buffers.
+  CellTable masked(std::span<const std::uint8_t> mask, std::vector<std::uint32_t>& start,
+                   std::vector<std::uint32_t>& items) const {
+    start.resize(cell_start.size());
+    items.clear();
+    start[0] = 0;
+    for (std::size_t k = 0; k + 1 < cell_start.size(); ++k) {
+      for (std::uint32_t i = cell_start[k]; i < cell_start[k + 1]; ++i) {
+        if (mask[original[i]]) items.push_back(i);
+      }
+      start[k + 1] = static_cast<std::uint32_t>(items.size());
+    }
+    return {start, items};
+  }
+
+  /// Internal indices of the points of `table` within radius of c (ascending for the scene's own
+  /// table and for masked tables, whose items ascend).
   void query(const Vec3& c, double radius, std::vector<std::uint32_t>& out) const {
+    query(all_points(), c, radius, out);
+  }
+  void query(const CellTable& table, const Vec3& c, double radius,
+             std::vector<std::uint32_t>& out) const {
     out.clear();
+    const bool identity = table.items.empty();
+    auto item = [&](std::uint32_t j) { return identity ? j : table.items[j]; };
     if (positions.empty() || !(radius >= 0.0)) return;
     const double r2 = radius * radius;
     std::array<int, 3> lo{}, hi{};
@@ -99,7 +129,7 @@ struct SimulationScene::Impl {
       for (int y = lo[1]; y <= hi[1]; ++y) {
         for (int x = lo[0]; x <= hi[0]; ++x) {
           const std::size_t k = key(x, y, z);
-          const std::uint32_t b = cell_start[k], e = cell_start[k + 1];
+          const std::uint32_t b = table.start[k], e = table.start[k + 1];
           if (b == e) continue;
           // Nearest and farthest squared distance from c to the cell's box. The border cells
           // also hold clamped points outside the box, so only interior cells may be taken whole.
@@ -117,10 +147,11 @@ struct SimulationScene::Impl {
           }
           if (dn > r2 && !border) continue;
           if (df <= r2 && !border) {
-            for (std::uint32_t i = b; i < e; ++i) out.push_back(i);
+            for (std::uint32_t j = b; j < e; ++j) out.push_back(item(j));
             continue;
           }
-          for (std::uint32_t i = b; i < e; ++i) {
+          for (std::uint32_t j = b; j < e; ++j) {
+            const std::uint32_t i = item(j);
             if ((positions[i] - c).squaredNorm() <= r2) out.push_back(i);
           }
         }
@@ -239,32 +270,58 @@ struct ViewStats {
 class ViewSimulator {
  public:
   ViewSimulator(const SimulationScene::Impl& scene, const ScannerModel& scanner,
-                const MeasurementSpec& spec, std::span<const std::uint8_t> mask)
+                const MeasurementSpec& spec, SimulationScene::Impl::CellTable table)
       : scene_(scene),
         scanner_(scanner),
         spec_(spec),
-        mask_(mask),
+        table_(table),
         sphere_(required_sphere(scanner)) {}
+
+  /// The devices of the scanner at `view`.
+  struct Prepared {
+    std::optional<PreparedDevice> proj;
+    std::vector<PreparedDevice> cams;
+  };
+  Prepared prepare(const Pose& view) const {
+    Prepared d;
+    if (scanner_.projector) {
+      d.proj.emplace(scanner_.projector->frustum, view * scanner_.projector->pose, spec_);
+    }
+    d.cams.reserve(scanner_.cameras.size());
+    for (const Device& c : scanner_.cameras) d.cams.emplace_back(c.frustum, view * c.pose, spec_);
+    return d;
+  }
+
+  /// The cheap tests only: how many points could be measured from `view` (an upper bound of its
+  /// visible count; no ray is cast).
+  std::size_t bound(const Pose& view, Buffers& buf) const {
+    const Prepared d = prepare(view);
+    ViewStats unused;
+    cheap_tests(view, d, buf, unused);
+    return buf.alive.size();
+  }
 
   void run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
            ViewStats& stats) const {
-    const std::size_t nc = scanner_.cameras.size();
-    std::optional<PreparedDevice> proj;
-    if (scanner_.projector) {
-      proj.emplace(scanner_.projector->frustum, view * scanner_.projector->pose, spec_);
-    }
-    std::vector<PreparedDevice> cams;
-    cams.reserve(nc);
-    for (const Device& c : scanner_.cameras) cams.emplace_back(c.frustum, view * c.pose, spec_);
+    const Prepared d = prepare(view);
+    cheap_tests(view, d, buf, stats);
+    line_of_sight(d, buf, stats, column);
+  }
 
-    scene_.query(view.apply(sphere_.center), sphere_.radius, buf.candidates);
+ private:
+  /// buf.alive = the candidates passing the projector's and enough cameras' cheap tests, with
+  /// buf.pass their per-camera results.
+  void cheap_tests(const Pose& view, const Prepared& d, Buffers& buf, ViewStats& stats) const {
+    const std::size_t nc = scanner_.cameras.size();
+    const std::optional<PreparedDevice>& proj = d.proj;
+    const std::vector<PreparedDevice>& cams = d.cams;
+    scene_.query(table_, view.apply(sphere_.center), sphere_.radius, buf.candidates);
 
     // Cheap tests: projector, then every camera; keep a point only if the fusion can still hold.
     const bool any = scanner_.fusion == CameraFusion::kAny;
     buf.alive.clear();
     buf.pass.clear();
     for (const std::uint32_t i : buf.candidates) {
-      if (!mask_.empty() && !mask_[scene_.original[i]]) continue;
       const Vec3& p = scene_.positions[i];
       const Vec3& n = scene_.normals[i];
       if (proj) {
@@ -284,7 +341,15 @@ class ViewSimulator {
       }
       buf.alive.push_back(i);
     }
+  }
 
+  /// Casts the rays the fusion needs for buf.alive and writes the measured points to `column`.
+  void line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
+                     std::vector<std::uint32_t>& column) const {
+    const std::size_t nc = scanner_.cameras.size();
+    const bool any = scanner_.fusion == CameraFusion::kAny;
+    const std::optional<PreparedDevice>& proj = d.proj;
+    const std::vector<PreparedDevice>& cams = d.cams;
     // Line of sight of the projector for every survivor; drop the hidden ones.
     if (proj && !buf.alive.empty()) {
       buf.batch.resize(buf.alive.size());
@@ -352,7 +417,6 @@ class ViewSimulator {
     }
   }
 
- private:
   /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
   void cast(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
     const std::size_t n = buf.batch.size();
@@ -380,7 +444,7 @@ class ViewSimulator {
   const SimulationScene::Impl& scene_;
   const ScannerModel& scanner_;
   const MeasurementSpec& spec_;
-  std::span<const std::uint8_t> mask_;
+  SimulationScene::Impl::CellTable table_;  // the points simulated (all, or the masked ones)
   Sphere sphere_;
 
  public:
@@ -393,9 +457,11 @@ std::string fmt_mm(double m) {
 
 }  // namespace
 
-SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
-                                std::span<const Pose> views, const SimulationOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+/// Throws Error for invalid options, scanner, spec, poses or mask.
+void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
+                  std::span<const Pose> views, const SimulationOptions& options) {
   if (const std::string why = options.validate(); !why.empty()) {
     throw Error("simulation options: " + why);
   }
@@ -411,22 +477,104 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
       throw Error("view " + std::to_string(j) + " has a non-finite pose");
     }
   }
-
-  const SimulationScene::Impl& impl = scene.impl();
-  const std::size_t m = impl.positions.size();
   if (!options.point_mask.empty() && options.point_mask.size() != scene.points().size()) {
     throw Error("simulation: point_mask has " + std::to_string(options.point_mask.size()) +
                 " entries for " + std::to_string(scene.points().size()) + " points");
   }
-  ViewSimulator sim(impl, scanner, options.spec, options.point_mask);
+}
+
+/// The points a call simulates: all of them, or the masked ones (a cell table built per call).
+struct PointTable {
+  std::vector<std::uint32_t> start, items;
+  SimulationScene::Impl::CellTable table;
+  PointTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
+      : table(mask.empty() ? impl.all_points() : impl.masked(mask, start, items)) {}
+};
+
+tbb::enumerable_thread_specific<Buffers> make_buffers(std::size_t points) {
+  return tbb::enumerable_thread_specific<Buffers>([points] {
+    Buffers b;
+    b.bits.assign((points + 63) / 64, 0);
+    return b;
+  });
+}
+
+}  // namespace
+
+BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
+                   std::span<const Pose> views, const SimulationOptions& options,
+                   std::size_t must_exceed) {
+  check_inputs(scene, scanner, views, options);
+  const SimulationScene::Impl& impl = scene.impl();
+  const PointTable points(impl, options.point_mask);
+  const ViewSimulator sim(impl, scanner, options.spec, points.table);
+  auto buffers = make_buffers(impl.positions.size());
+  BestView best;
+  best.index = views.size();
+  best.visible = must_exceed;
+  // Upper bounds from the cheap tests, then exact simulations in decreasing order of bound, two
+  // at a time (a fixed batch, so the statistics do not depend on the thread count), until no
+  // remaining bound can beat the best: the argmax with the lowest index among ties, exactly.
+  std::vector<std::size_t> bound(views.size());
+  parallel_for(
+      views.size(), options.threads,
+      [&](std::size_t b, std::size_t e) {
+        Buffers& buf = buffers.local();
+        for (std::size_t j = b; j < e; ++j) bound[j] = sim.bound(views[j], buf);
+      },
+      1);
+  std::vector<std::size_t> order;
+  for (std::size_t j = 0; j < views.size(); ++j) {
+    if (bound[j] > must_exceed) order.push_back(j);
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return bound[a] != bound[b] ? bound[a] > bound[b] : a < b;
+  });
+  const auto can_win = [&](std::size_t j) {
+    return bound[j] > best.visible || (bound[j] == best.visible && j < best.index);
+  };
+  constexpr std::size_t kBatch = 2;
+  std::vector<std::uint32_t> column[kBatch];
+  ViewStats stats[kBatch];
+  for (std::size_t k = 0; k < order.size() && can_win(order[k]);) {
+    std::size_t batch[kBatch];
+    std::size_t n = 0;
+    for (; n < kBatch && k < order.size() && can_win(order[k]); ++k) batch[n++] = order[k];
+    parallel_for(
+        n, options.threads,
+        [&](std::size_t b, std::size_t e) {
+          Buffers& buf = buffers.local();
+          for (std::size_t i = b; i < e; ++i) sim.run(views[batch[i]], buf, column[i], stats[i]);
+        },
+        1);
+    for (std::size_t i = 0; i < n; ++i) {
+      ++best.views_cast;
+      best.rays_cast += stats[i].rays;
+      stats[i] = {};
+      const std::size_t g = column[i].size(), j = batch[i];
+      if (g > best.visible || (g == best.visible && best.index < views.size() && j < best.index)) {
+        best.index = j;
+        best.visible = g;
+      }
+    }
+  }
+  if (best.index == views.size()) best.visible = 0;
+  return best;
+}
+
+SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
+                                std::span<const Pose> views, const SimulationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  check_inputs(scene, scanner, views, options);
+  const SimulationScene::Impl& impl = scene.impl();
+  const std::size_t m = impl.positions.size();
+  const PointTable points(impl, options.point_mask);
+  const SimulationScene::Impl::CellTable& table = points.table;
+  ViewSimulator sim(impl, scanner, options.spec, table);
   if (views.size() == 1) sim.inner_threads_ = resolve_threads(options.threads);
   std::vector<std::vector<std::uint32_t>> columns(views.size());
   std::vector<ViewStats> stats(views.size());
-  tbb::enumerable_thread_specific<Buffers> buffers([m] {
-    Buffers b;
-    b.bits.assign((m + 63) / 64, 0);
-    return b;
-  });
+  auto buffers = make_buffers(m);
   parallel_for(
       views.size(), options.threads,
       [&](std::size_t begin, std::size_t end) {

@@ -98,3 +98,45 @@ TEST(Refinement, NeverLowersTheBestSingleViewAndOnlyAddsColumns) {
   EXPECT_GT(st.steps, 0);
   EXPECT_EQ(c.visibility.validate(), "");
 }
+
+namespace sightline {
+namespace {
+
+TEST(Refinement, RaceOfZeroRoundsIsOneClimbAndAFullRaceKeepsTheBestClimb) {
+  const test_data::Part tp =
+      test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);
+  const SimulationScene scene(tp.points, *tp.caster);
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  const SparseSamplingResult r =
+      sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, SparseSamplingOptions{});
+  auto refine = [&](int starts, int race_rounds) {
+    ViewCandidates c = r.candidates;
+    RefinementOptions ro;
+    ro.steps = 1;
+    ro.sample_fraction = 1;  // gains on every uncovered point: the race compares true coverage
+    ro.starts = starts;
+    ro.race_rounds = race_rounds;
+    const RefinementStats st = refine_greedy(scene, scanner, MeasurementSpec{}, c, ro);
+    EXPECT_EQ(st.steps, 1);
+    EXPECT_EQ(c.visibility.validate(), "");
+    std::size_t best = 0;  // the step's view is the best single column now
+    for (std::size_t j = 0; j < c.views.size(); ++j) {
+      best = std::max(best, c.visibility.column(j).size());
+    }
+    return std::pair(c.views.size(), best);
+  };
+  const auto one = refine(1, 2);
+  // Nobody moves in a race of zero rounds: the leader is the best column, climbing alone.
+  EXPECT_EQ(refine(4, 0), one);
+  // A race long enough for every climb to finish keeps the best end point, the lone climb's too.
+  const auto full = refine(4, 1000);
+  EXPECT_GE(full.second, one.second);
+  std::size_t start_best = 0;
+  for (std::size_t j = 0; j < r.candidates.views.size(); ++j) {
+    start_best = std::max(start_best, r.candidates.visibility.column(j).size());
+  }
+  EXPECT_GE(one.second, start_best);
+}
+
+}  // namespace
+}  // namespace sightline

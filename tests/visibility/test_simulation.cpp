@@ -428,6 +428,91 @@ TEST(Simulation, ThreadsAndCastersAgreeOnManyViews) {
   }
 }
 
+TEST(Simulation, BestViewIsTheExactArgmax) {
+  // Oracle: the argmax of simulate_views' column sizes (lowest index among ties), over many
+  // views of a cup, with and without a point mask, fusion any and all, thresholds below, at and
+  // above the best, and 1 or 2 threads.
+  const TriangleMesh cup = shapes::cup(0.05, 0.06, 0.003, 32);
+  const SurfacePoints pts = sample(cup, 3e-3);
+  const auto caster = make_embree_caster(cup);
+  const SimulationScene scene(pts, *caster);
+  std::vector<Pose> views;
+  for (int k = 0; k < 24; ++k) {
+    const double az = k * 2 * kPi / 12, el = (k % 4 - 1.5) * 25 * kDeg;
+    const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    views.push_back(look(Vec3(0, 0, 0.03) + (0.3 + 0.01 * (k % 5)) * d, -d,
+                         Vec3(-std::sin(az), std::cos(az), 0.1 * k)));
+  }
+  ScannerModel any = ScannerModel::gocator3520();
+  {
+    // A copy of the best view in front: an exact tie that the lower index (the copy) must win.
+    const SimulationResult r = simulate_views(scene, any, views, {});
+    const auto best = std::max_element(r.visible_counts.begin(), r.visible_counts.end());
+    const Pose copy = views[std::size_t(best - r.visible_counts.begin())];
+    views.insert(views.begin(), copy);
+  }
+  std::vector<std::uint8_t> mask(pts.size());
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (i * 7919) % 3 == 0;
+  ScannerModel all = any;
+  all.fusion = CameraFusion::kAll;
+  int checked = 0;
+  for (const ScannerModel* scanner : {&any, &all}) {
+    for (bool use_mask : {false, true}) {
+      SimulationOptions o;
+      if (use_mask) o.point_mask = mask;
+      const SimulationResult full = simulate_views(scene, *scanner, views, o);
+      std::size_t arg = 0;
+      for (std::size_t j = 0; j < views.size(); ++j) {
+        if (full.visible_counts[j] > full.visible_counts[arg]) arg = j;
+      }
+      const std::size_t top = full.visible_counts[arg];
+      ASSERT_GT(top, 50u);
+      if (scanner == &any && !use_mask) EXPECT_EQ(arg, 0u);
+      for (const std::size_t threshold : {std::size_t{0}, top / 2, top - 1, top, top + 5}) {
+        for (int threads : {1, 2}) {
+          o.threads = threads;
+          const BestView b = best_view(scene, *scanner, views, o, threshold);
+          if (threshold >= top) {
+            EXPECT_EQ(b.index, views.size());
+            EXPECT_EQ(b.visible, 0u);
+          } else {
+            EXPECT_EQ(b.index, arg) << "threshold " << threshold << " threads " << threads;
+            EXPECT_EQ(b.visible, top);
+          }
+          EXPECT_LE(b.views_cast, views.size());
+          EXPECT_LE(b.rays_cast, full.rays_cast);
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(checked, 40);
+  EXPECT_EQ(best_view(scene, any, std::span<const Pose>{}, {}).index, 0u);
+}
+
+TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
+  // On a convex part a point that passes the cheap tests is seen (nothing else is in the way), so
+  // the bounds are nearly exact: one batch of two views decides among 20, almost always.
+  const TriangleMesh ball = shapes::sphere(0.05, 4);
+  const SurfacePoints pts = sample(ball, 2e-3);
+  const auto caster = make_embree_caster(ball);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel g = ScannerModel::gocator3520();
+  std::vector<Pose> views;
+  for (int k = 0; k < 20; ++k) {
+    const double az = k * 0.7, el = (k % 5 - 2) * 20 * kDeg;
+    const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    views.push_back(look((0.33 + 0.004 * k) * d, -d, Vec3(-std::sin(az), std::cos(az), 0.3)));
+  }
+  const SimulationResult full = simulate_views(scene, g, views, {});
+  const auto top = std::max_element(full.visible_counts.begin(), full.visible_counts.end());
+  const BestView b = best_view(scene, g, views, {});
+  EXPECT_EQ(b.index, std::size_t(top - full.visible_counts.begin()));
+  EXPECT_EQ(b.visible, *top);
+  EXPECT_LE(b.views_cast, 4u);
+  EXPECT_LT(b.rays_cast, full.rays_cast / 4);
+}
+
 TEST(SimulationScene, PointsInSphereMatchesBruteForce) {
   const TriangleMesh cup = shapes::cup(0.05, 0.06, 0.003, 32);
   const SurfacePoints pts = sample(cup, 3e-3);

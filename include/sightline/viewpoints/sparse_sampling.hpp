@@ -55,15 +55,20 @@ struct RefinementOptions {
   std::vector<double> rolls_deg = {30, -30, 60, -60, 90};  ///< rolls about the optical axis
   double tilt_deg = 15.0;  ///< tilts about the image axes through the middle of the DOF (+-)
   /// Hill climbing per step (a compass search): when a perturbation wins, move there and perturb
-  /// again at the same scale; when none wins, scale every perturbation by `climb_scale`. This
-  /// many further rounds after the first (0 = one round only).
-  int climb_rounds = 6;
+  /// again at the same scale; when none wins, scale every perturbation by `climb_scale`. A climb
+  /// ends at its (climb_shrinks + 1)-th round without a winner (scales 1, 1/2, 1/4 tried by
+  /// default), or after 1 + climb_rounds rounds (a safety bound).
+  int climb_rounds = 30;
+  int climb_shrinks = 2;
   double climb_scale = 0.5;
   /// Perturbations are scored on this seeded random fraction of the uncovered points (the
-  /// winner is then simulated on all points); 1 = score on all uncovered points.
+  /// poses moved to are then simulated on all points); 1 = score on all uncovered points.
   double sample_fraction = 0.25;
-  /// Hill climbs per step, from the `starts` best columns; the best end point is kept.
-  int starts = 1;
+  /// Climbs per step start from the `starts` best columns by new coverage and race: each climbs
+  /// `race_rounds` rounds, then the one with the largest gain (ties: the better start) climbs on
+  /// alone. Only its poses become candidates. starts = 1: one climb from the best column.
+  int starts = 4;
+  int race_rounds = 2;
   std::uint64_t seed = 1;
   int threads = 0;
   [[nodiscard]] std::string validate() const;
@@ -72,7 +77,8 @@ struct RefinementOptions {
 struct RefinementStats {
   int steps = 0;
   std::size_t views_simulated = 0;
-  std::size_t improved = 0;  ///< steps where a perturbation beat the original pose
+  std::size_t improved = 0;       ///< steps where a perturbation beat the original pose
+  std::size_t views_bounded = 0;  ///< perturbations never cast: their cheap-test bound lost
   std::size_t rays_cast = 0;
   double seconds = 0;
 };

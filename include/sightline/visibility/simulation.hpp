@@ -61,4 +61,19 @@ class SimulationScene {
 SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel& scanner,
                                 std::span<const Pose> views, const SimulationOptions& options);
 
+struct BestView {
+  std::size_t index = 0;       ///< the winning view; views.size() when none exceeds must_exceed
+  std::size_t visible = 0;     ///< its measured points (0 when none)
+  std::size_t views_cast = 0;  ///< views simulated with rays (the others were bounded away)
+  std::size_t rays_cast = 0;
+};
+
+/// The view that measures the most points, exactly as simulate_views would count them (the lowest
+/// index among ties), among those that measure more than `must_exceed`. Casts rays only for views
+/// whose cheap-test bound (frustum, incidence, resolution) can still win. Same errors as
+/// simulate_views.
+BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
+                   std::span<const Pose> views, const SimulationOptions& options,
+                   std::size_t must_exceed = 0);
+
 }  // namespace sightline
