@@ -17,16 +17,24 @@ int resolve_threads(int threads) {
 void parallel_for(std::size_t n, int threads,
                   const std::function<void(std::size_t, std::size_t)>& body, std::size_t grain) {
   if (n == 0) return;
+  const std::size_t g = std::max<std::size_t>(1, grain);
   const int t = resolve_threads(threads);
-  if (t == 1) {
+  if (t == 1 || n <= g) {
     body(0, n);
     return;
   }
-  tbb::task_arena arena(t);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, std::max<std::size_t>(1, grain)),
+  const auto loop = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, g),
                       [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
-  });
+  };
+  // All the machine's threads: TBB's implicit arena, which its workers already serve (creating
+  // an arena per call costs more than a small loop). Fewer: an arena of that size.
+  if (t >= tbb::this_task_arena::max_concurrency()) {
+    loop();
+    return;
+  }
+  tbb::task_arena arena(t);
+  arena.execute(loop);
 }
 
 }  // namespace sightline

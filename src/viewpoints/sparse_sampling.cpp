@@ -237,7 +237,6 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     }
     while (!lead.done(options)) climb_round(lead);
 
-    std::size_t chosen = lead.column;
     if (!lead.moves.empty()) {
       // Every pose the leader moved to becomes a candidate, all simulated on all points at once.
       SimulationResult full = simulate_views(scene, scanner, lead.moves, sim_options);
@@ -245,7 +244,14 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
       st.views_simulated += lead.moves.size();
       candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
       candidates.visibility.append_columns(full.visibility);
-      chosen = candidates.views.size() - 1;
+    }
+    // The step's view is the column of largest true new coverage (ties: lowest index), as the
+    // greedy evaluation will pick it: the climbs compared sampled gains, which can disagree.
+    std::size_t chosen = ranked[0].second, chosen_gain = ranked[0].first;
+    for (std::size_t j = a.num_views() - lead.moves.size(); j < a.num_views(); ++j) {
+      std::size_t g = 0;
+      for (std::uint32_t r : a.column(j)) g += covered[r] ? 0 : 1;
+      if (g > chosen_gain) chosen = j, chosen_gain = g;
     }
     if (chosen != ranked[0].second) ++st.improved;
     for (std::uint32_t r : candidates.visibility.column(chosen)) covered[r] = 1;
