@@ -86,7 +86,10 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
          it.stop == SamplingStopReason::kNothingPicked ? "nothing picked" : "iteration limit"}};
     const auto& r = plan.refinement_stats;
     stats["refinement"] = {
-        {"steps", r.steps}, {"views_simulated", r.views_simulated}, {"improved", r.improved}};
+        {"steps", r.steps},
+        {"views_simulated", r.views_simulated},
+        {"views_bounded", r.views_bounded},
+        {"improved", r.improved}};
   } else {
     stats["baseline"] = {{"requested_views", plan.baseline_requested},
                          {"decimated_faces", plan.decimated_faces}};
