@@ -377,7 +377,13 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
   const auto caster = make_embree_caster(loaded.mesh);
   const SimulationScene scene(pts, *caster);
   progress.say("planning with {} ...", p.method);
-  const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, options);
+  const ViewPlan plan = [&] {
+    try {
+      return plan_views(loaded.mesh, scene, scanner, options);
+    } catch (const Error& e) {
+      throw Error(mesh_path + ": " + e.what());  // "no plan: ..." names the part
+    }
+  }();
   progress.say("{} views simulated; greedy C2 {:.3f} C4 {:.3f} C6 {:.3f} AUC {:.3f} ({:.3f} s)",
                plan.candidates.views.size(), plan.evaluation.c2, plan.evaluation.c4,
                plan.evaluation.c6, plan.evaluation.auc, plan.timings.total);

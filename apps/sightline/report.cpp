@@ -85,11 +85,10 @@ json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan) {
         {"stop",
          it.stop == SamplingStopReason::kNothingPicked ? "nothing picked" : "iteration limit"}};
     const auto& r = plan.refinement_stats;
-    stats["refinement"] = {
-        {"steps", r.steps},
-        {"views_simulated", r.views_simulated},
-        {"views_bounded", r.views_bounded},
-        {"improved", r.improved}};
+    stats["refinement"] = {{"steps", r.steps},
+                           {"views_simulated", r.views_simulated},
+                           {"views_bounded", r.views_bounded},
+                           {"improved", r.improved}};
   } else {
     stats["baseline"] = {{"requested_views", plan.baseline_requested},
                          {"decimated_faces", plan.decimated_faces}};

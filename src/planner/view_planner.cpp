@@ -2,6 +2,8 @@
 #include "sightline/core/timer.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <string>
 
 #include "sightline/core/error.hpp"
 
@@ -25,6 +27,14 @@ ViewMethod parse_view_method(const std::string& name) {
   if (name == "potential-field") return ViewMethod::kPotentialField;
   throw Error("unknown method '" + name + "' (use sparse, offset-dof or potential-field)");
 }
+
+namespace {
+std::string fmt_mm(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g mm", metres * 1e3);
+  return buf;
+}
+}  // namespace
 
 bool view_method_available(ViewMethod method) {
 #ifdef SIGHTLINE_HAVE_BASELINES
@@ -51,6 +61,12 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
                 " is not available: this build has no VTK baselines");
   }
   if (scene.points().size() == 0) throw Error("no plan: the part has no surface points");
+  if (const double extent = mesh.bounds().size().maxCoeff(); extent < options.spec.delta_max) {
+    throw Error("no plan: the part's largest extent (" + fmt_mm(extent) + ") is below delta_max (" +
+                fmt_mm(options.spec.delta_max) +
+                "): there is no surface to measure at that spacing (check the mesh units, or "
+                "use a finer delta_max)");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   ViewPlan plan;
   SimulationOptions sim_options;

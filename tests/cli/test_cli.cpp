@@ -1,8 +1,9 @@
 // The command line as a user meets it: exit codes, one-line errors naming the file, no partial
 // output, machine-readable summaries.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
+
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -160,6 +161,16 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("no plan"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(p("none.json")));
+  // A part smaller than delta_max (the cup fitted to 0.5 mm, 1 mm spacing): no surface to
+  // measure at that spacing; one line naming the file and the reason, no file.
+  const CliRun tiny =
+      run("plan " + p("cup.ply") + " --fit 0.5mm --delta 1mm -o " + p("tiny.json") + " -q");
+  EXPECT_NE(tiny.code, 0);
+  EXPECT_NE(tiny.err.find("no plan"), std::string::npos) << tiny.err;
+  EXPECT_NE(tiny.err.find("cup.ply"), std::string::npos) << tiny.err;
+  EXPECT_NE(tiny.err.find("below delta_max"), std::string::npos) << tiny.err;
+  EXPECT_EQ(std::count(tiny.err.begin(), tiny.err.end(), '\n'), 1) << tiny.err;
+  EXPECT_FALSE(fs::exists(p("tiny.json")));
 }
 
 TEST_F(Cli, PlanCertifiesTheSetCover) {

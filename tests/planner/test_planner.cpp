@@ -91,9 +91,27 @@ TEST(SparsePlanner, BaselinesRunAndAreEvaluatedTheSameWay) {
   }
 }
 
+TEST(SparsePlanner, NoPlanForAPartSmallerThanDeltaMax) {
+  // A 0.8 mm ball at 1 mm spacing: sampling still places a point on it, but there is no surface
+  // to measure at that spacing; the error says so (and suggests the units).
+  const Part part = make_part(shapes::sphere(0.0004, 2), 0.001);
+  ASSERT_GT(part.points.size(), 0u);
+  try {
+    plan(part, 0.001);
+    FAIL() << "a plan for a part smaller than delta_max";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no plan"), std::string::npos) << what;
+    EXPECT_NE(what.find("below delta_max"), std::string::npos) << what;
+  }
+  // Just above delta_max it plans.
+  const Part ok = make_part(shapes::sphere(0.003, 2), 0.001);
+  EXPECT_GT(plan(ok, 0.001).evaluation.c6, 0.9);
+}
+
 TEST(SparsePlanner, NoPlanWhenNothingIsVisible) {
-  // A part smaller than the sampling spacing still gets points; but enclosed in a closed box whose
-  // inward-facing walls occlude everything, no scanner pose outside can see it.
+  // Enclosed in a closed box whose inward-facing walls occlude everything, no scanner pose
+  // outside can see the part.
   TriangleMesh enclosed = shapes::sphere(0.02, 3);
   TriangleMesh shell = shapes::box(Vec3(0.3, 0.3, 0.3));
   Part part;
