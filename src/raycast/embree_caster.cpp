@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numeric>
+#include <span>
 #include <vector>
 
 #include "raycast/caster_common.hpp"
@@ -68,6 +70,27 @@ std::uint32_t spread_bits(std::uint32_t x) {
 }
 
 constexpr std::size_t kSortThreshold = 64;  // below this a batch is traced in the given order
+
+// Indices 0..n-1 ordered by key, ties by ascending index (the order std::sort gives the pairs
+// (key, index)): a stable least-significant-digit radix sort on 11-bit digits, skipping the high
+// digits no key uses.
+std::vector<std::uint32_t> order_by_key(std::span<const std::uint32_t> key) {
+  const std::size_t n = key.size();
+  std::vector<std::uint32_t> order(n), next(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::uint32_t used = 0;
+  for (const std::uint32_t k : key) used |= k;
+  constexpr int kDigit = 11;
+  constexpr std::uint32_t kMask = (1u << kDigit) - 1;
+  for (int shift = 0; shift < 32 && (used >> shift) != 0; shift += kDigit) {
+    std::array<std::uint32_t, kMask + 2> start{};
+    for (const std::uint32_t i : order) ++start[((key[i] >> shift) & kMask) + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    for (const std::uint32_t i : order) next[start[(key[i] >> shift) & kMask]++] = i;
+    order.swap(next);
+  }
+  return order;
+}
 
 class EmbreeCaster final : public RayCaster {
  public:
@@ -214,20 +237,14 @@ class EmbreeCaster final : public RayCaster {
     const Vec3 size = box.size();
     Vec3 scale;
     for (int c = 0; c < 3; ++c) scale[c] = size[c] > 0.0 ? 1023.0 / size[c] : 0.0;
-    std::vector<std::uint64_t> keyed(targets.size());
+    std::vector<std::uint32_t> key(targets.size());
     for (std::size_t i = 0; i < targets.size(); ++i) {
       const Vec3 q = (targets[i] - box.min).cwiseProduct(scale);
-      const std::uint64_t key = spread_bits(static_cast<std::uint32_t>(q[0])) |
-                                (spread_bits(static_cast<std::uint32_t>(q[1])) << 1) |
-                                (spread_bits(static_cast<std::uint32_t>(q[2])) << 2);
-      keyed[i] = (key << 32) | i;
+      key[i] = spread_bits(static_cast<std::uint32_t>(q[0])) |
+               (spread_bits(static_cast<std::uint32_t>(q[1])) << 1) |
+               (spread_bits(static_cast<std::uint32_t>(q[2])) << 2);
     }
-    std::sort(keyed.begin(), keyed.end());
-    std::vector<std::uint32_t> order(targets.size());
-    for (std::size_t i = 0; i < keyed.size(); ++i) {
-      order[i] = static_cast<std::uint32_t>(keyed[i] & 0xffffffffu);
-    }
-    return order;
+    return order_by_key(key);
   }
 
   // Indices of the targets ordered by the direction from `origin`: a 2-D Morton curve over the
@@ -262,18 +279,13 @@ class EmbreeCaster final : public RayCaster {
       x = (x | (x << 1)) & 0x55555555u;
       return x;
     };
-    std::vector<std::uint64_t> keyed(targets.size());
+    std::vector<std::uint32_t> key(targets.size());
     for (std::size_t i = 0; i < targets.size(); ++i) {
       const auto qx = static_cast<std::uint64_t>((uv[i][0] - lo[0]) * scale[0]);
       const auto qy = static_cast<std::uint64_t>((uv[i][1] - lo[1]) * scale[1]);
-      keyed[i] = ((spread16(qx) | (spread16(qy) << 1)) << 32) | i;
+      key[i] = static_cast<std::uint32_t>(spread16(qx) | (spread16(qy) << 1));
     }
-    std::sort(keyed.begin(), keyed.end());
-    std::vector<std::uint32_t> order(targets.size());
-    for (std::size_t i = 0; i < keyed.size(); ++i) {
-      order[i] = static_cast<std::uint32_t>(keyed[i] & 0xffffffffu);
-    }
-    return order;
+    return order_by_key(key);
   }
 
   // Float ray of the segment k: origin relative to the scene centre, unit direction, tfar in
