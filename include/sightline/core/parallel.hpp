@@ -1,6 +1,6 @@
-// Thread-count control. The library never creates a global pool setting: each stage takes a
-// `threads` option (0 = all hardware threads) and runs its parallel loops inside a
-// ThreadLimit scope (a tbb::task_arena underneath).
+// Thread-count control. The library never changes a global pool setting: each stage takes a
+// `threads` option (0 = all hardware threads); a loop asking for all of them runs in TBB's implicit
+// arena, one asking for fewer in a tbb::task_arena of that size.
 #pragma once
 
 #include <cstddef>
