@@ -1,11 +1,13 @@
 // Tour benchmark (issue "Fewest views and fastest tour", SPEC 13). Usage:
 //   bench_tour [small_instances=200] [long_instances=3] [long_runs=5] [long_seconds=30]
+//              [default_seeds=1]
 // 1. Random clustered instances of 2..12 targets with 1..8 configurations each (12 axes, the
 //    abb-dual axis speeds): the VNS (Table III: t 10 s, g 2, k 4; stopped by l_max) against the
 //    Held-Karp optimum. Target: equal on at least 95 %.
 // 2. Long instances of 50..100 targets: the default VNS (10 s) against the best of `long_runs`
 //    runs of `long_seconds` each (seeds 1000+). Target: within 2 % (the issue asks for 20 runs of
-//    60 s; pass those as arguments for the full protocol). Prints JSON.
+//    60 s; pass those as arguments for the full protocol). With default_seeds > 1 the default
+//    VNS also runs with seeds 2..default_seeds: the spread of its gap over seeds. Prints JSON.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   const int long_instances = argc > 2 ? std::atoi(argv[2]) : 3;
   const int long_runs = argc > 3 ? std::atoi(argv[3]) : 5;
   const double long_seconds = argc > 4 ? std::atof(argv[4]) : 30.0;
+  const int default_seeds = std::max(1, argc > 5 ? std::atoi(argv[5]) : 1);
 
   int equal = 0;
   double worst_gap = 0, vns_seconds = 0, hk_seconds = 0;
@@ -77,9 +80,13 @@ int main(int argc, char** argv) {
     const std::size_t n = 50 + std::size_t(i) * 50 / std::max(1, long_instances - 1);
     const TourProblem p =
         random_problem(derive_seed(13, std::uint64_t(i)), std::min<std::size_t>(n, 100), 8);
-    TourOptions def;
-    def.seed = 1;
-    const TourResult d = vns_tour(p, def);
+    std::vector<TourResult> defaults;
+    for (int sd = 1; sd <= default_seeds; ++sd) {
+      TourOptions def;
+      def.seed = std::uint64_t(sd);
+      defaults.push_back(vns_tour(p, def));
+    }
+    const TourResult& d = defaults.front();
     const Tour nn = nearest_neighbour_tour(p);
     double best = 1e300;
     for (int r = 0; r < long_runs; ++r) {
@@ -89,11 +96,23 @@ int main(int argc, char** argv) {
       lo.max_no_improve = 0;
       best = std::min(best, vns_tour(p, lo).tour.cost);
     }
+    double gap_sum = 0, gap_worst = 0, seconds_sum = 0;
+    int within = 0;
+    for (const TourResult& r : defaults) {
+      const double g = (r.tour.cost - best) / best;
+      gap_sum += g;
+      gap_worst = std::max(gap_worst, g);
+      within += g <= 0.02;
+      seconds_sum += r.seconds;
+    }
+    const double seeds = double(defaults.size());
     std::printf(
         "%s{\"targets\": %zu, \"default_cost\": %.4f, \"default_seconds\": %.2f, "
-        "\"best_long_cost\": %.4f, \"gap\": %.5f, \"nearest_neighbour_cost\": %.4f}",
+        "\"best_long_cost\": %.4f, \"gap\": %.5f, \"nearest_neighbour_cost\": %.4f, "
+        "\"default_seeds\": %d, \"mean_gap\": %.5f, \"worst_gap\": %.5f, "
+        "\"within_2_percent\": %d, \"mean_default_seconds\": %.2f}",
         i ? ", " : "", p.targets.size(), d.tour.cost, d.seconds, best, (d.tour.cost - best) / best,
-        nn.cost);
+        nn.cost, default_seeds, gap_sum / seeds, gap_worst, within, seconds_sum / seeds);
     std::fflush(stdout);
   }
   std::printf("]}\n");

@@ -96,9 +96,9 @@ struct TourOptions {
   std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = none
   std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
   int gap = 2;                        ///< g, contiguous elements erased per round (>= 1)
-  int max_gap = 0;     ///< the gap grows by one per non-improving round up to this, then cycles
+  int max_gap = 10;    ///< the gap grows by one per non-improving round up to this, then cycles
                        ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
-                       ///< paper)
+                       ///< paper); docs/tour.md has the measurements behind 10
   int candidates = 4;  ///< k, the insertion picks uniformly among the k cheapest successors
   int instances = 4;   ///< independent runs with seeds derive_seed(seed, i); best kept
   bool local_search = true;  ///< improve every candidate by the moves of improve_tour (2-opt,
