@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "sightline/core/random.hpp"
@@ -106,13 +107,18 @@ int main(int argc, char** argv) {
       seconds_sum += r.seconds;
     }
     const double seeds = double(defaults.size());
+    std::string costs;
+    for (const TourResult& r : defaults) {
+      costs += (costs.empty() ? "" : ", ") + std::to_string(r.tour.cost);
+    }
     std::printf(
         "%s{\"targets\": %zu, \"default_cost\": %.4f, \"default_seconds\": %.2f, "
         "\"best_long_cost\": %.4f, \"gap\": %.5f, \"nearest_neighbour_cost\": %.4f, "
         "\"default_seeds\": %d, \"mean_gap\": %.5f, \"worst_gap\": %.5f, "
-        "\"within_2_percent\": %d, \"mean_default_seconds\": %.2f}",
+        "\"within_2_percent\": %d, \"mean_default_seconds\": %.2f, \"default_costs\": [%s]}",
         i ? ", " : "", p.targets.size(), d.tour.cost, d.seconds, best, (d.tour.cost - best) / best,
-        nn.cost, default_seeds, gap_sum / seeds, gap_worst, within, seconds_sum / seeds);
+        nn.cost, default_seeds, gap_sum / seeds, gap_worst, within, seconds_sum / seeds,
+        costs.c_str());
     std::fflush(stdout);
   }
   std::printf("]}\n");
