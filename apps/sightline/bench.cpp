@@ -37,6 +37,12 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
     files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
+  for (const std::string& name : bench.only_models) {  // a typo in --only is an error, not a skip
+    const bool found = std::any_of(files.begin(), files.end(), [&](const auto& f) {
+      return f.filename().string() == name || f.stem().string() == name;
+    });
+    if (!found) throw Error(with_file(bench.models_dir, "no mesh named '" + name + "' (--only)"));
+  }
   if (files.empty())
     throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
   for (const auto& m : bench.methods) (void)parse_view_method(m);

@@ -233,3 +233,31 @@ TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(p("none.json")));
 }
+
+TEST_F(Cli, BenchWritesTheTableAndRejectsAnUnknownModel) {
+  // The generated cup as a one-model benchmark: JSON, the Table II layout and the plot; a typo
+  // in --only is a one-line error naming the folder and the name, with no output folder.
+  const CliRun typo = run("bench --models " + dir_.string() + " --only cupp --out " +
+                          p("bench_typo") + " --methods sparse --runs 1");
+  EXPECT_NE(typo.code, 0);
+  EXPECT_NE(typo.err.find("no mesh named 'cupp'"), std::string::npos) << typo.err;
+  EXPECT_EQ(std::count(typo.err.begin(), typo.err.end(), '\n'), 1) << typo.err;
+  EXPECT_FALSE(fs::exists(p("bench_typo")));
+  const CliRun ok = run("bench --models " + dir_.string() + " --only cup --out " + p("bench") +
+                        " --methods sparse --runs 2 --delta 3mm -q");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  std::ifstream in(p("bench/bench.json"));
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& r : j["runs"]) {
+    EXPECT_EQ(r["method"], "sparse");
+    EXPECT_EQ(r["evaluation"]["coverage_curve"].size(), 20u);
+  }
+  std::ifstream table(p("bench/table2.md"));
+  const std::string md((std::istreambuf_iterator<char>(table)), {});
+  for (const char* row : {"| sparse | C2 |", "| sparse | C4 |", "| sparse | C6 |",
+                          "| sparse | AUC |", "| sparse | T (s) |"}) {
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
+  EXPECT_GT(fs::file_size(p("bench/coverage_curves.png")), 1000u);
+}
