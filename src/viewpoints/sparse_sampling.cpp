@@ -165,6 +165,11 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
   SimulationOptions masked = sim_options;
   masked.point_mask = uncovered;
+  auto new_coverage = [&](std::size_t column) {  // true gain: points of the column not covered
+    std::size_t g = 0;
+    for (std::uint32_t r : candidates.visibility.column(column)) g += covered[r] ? 0 : 1;
+    return g;
+  };
 
   // One compass-search climb: where it is, its gain on the masked points, its perturbation scale.
   struct Climb {
@@ -211,9 +216,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     // The `starts` best columns by new coverage (ties: lowest index) start the climbs.
     std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)
     for (std::size_t j = 0; j < a.num_views(); ++j) {
-      std::size_t g = 0;
-      for (std::uint32_t r : a.column(j)) g += covered[r] ? 0 : 1;
-      if (g > 0) ranked.emplace_back(g, j);
+      if (const std::size_t g = new_coverage(j); g > 0) ranked.emplace_back(g, j);
     }
     if (ranked.empty()) break;  // nothing adds coverage
     const std::size_t starts = std::min<std::size_t>(ranked.size(), std::size_t(options.starts));
@@ -249,9 +252,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     // greedy evaluation will pick it: the climbs compared sampled gains, which can disagree.
     std::size_t chosen = ranked[0].second, chosen_gain = ranked[0].first;
     for (std::size_t j = a.num_views() - lead.moves.size(); j < a.num_views(); ++j) {
-      std::size_t g = 0;
-      for (std::uint32_t r : a.column(j)) g += covered[r] ? 0 : 1;
-      if (g > chosen_gain) chosen = j, chosen_gain = g;
+      if (const std::size_t g = new_coverage(j); g > chosen_gain) chosen = j, chosen_gain = g;
     }
     if (chosen != ranked[0].second) ++st.improved;
     for (std::uint32_t r : candidates.visibility.column(chosen)) covered[r] = 1;

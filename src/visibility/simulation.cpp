@@ -533,6 +533,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   const auto can_win = [&](std::size_t j) {
     return bound[j] > best.visible || (bound[j] == best.visible && j < best.index);
   };
+  // (A cast view's cheap tests run again inside sim.run: a few per round, cheaper than keeping
+  // every view's survivors.)
   constexpr std::size_t kBatch = 2;
   std::vector<std::uint32_t> column[kBatch];
   ViewStats stats[kBatch];
