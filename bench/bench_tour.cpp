@@ -9,6 +9,7 @@
 //    60 s; pass those as arguments for the full protocol). With default_seeds > 1 the default
 //    VNS also runs with seeds 2..default_seeds: the spread of its gap over seeds. Prints JSON.
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
       lo.seed = 1000 + std::uint64_t(r);
       lo.time_limit = long_seconds;
       lo.max_no_improve = 0;
+      lo.max_iterations = std::numeric_limits<std::size_t>::max();  // the time runs it
       best = std::min(best, vns_tour(p, lo).tour.cost);
     }
     double gap_sum = 0, gap_worst = 0, seconds_sum = 0;

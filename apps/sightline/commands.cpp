@@ -253,8 +253,12 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
   CellPlanOptions co;
   co.cover.coverage_target = p.coverage > 0 ? p.coverage : 0.9;
   co.cover.time_limit = parse_duration(p.scp_time);
+  co.cover.max_no_improve = p.scp_rounds;
+  co.cover.bound_nodes = p.bound_nodes;
   co.tour.time_limit = parse_duration(p.tour_time);
+  co.tour.max_no_improve = p.tour_rounds;
   co.paths.time_limit = parse_duration(p.path_time);
+  co.paths.max_iterations = p.path_iterations;
   co.timing.capture_time = parse_duration(p.capture_time);
   co.seed = common.seed;
   co.threads = common.threads;
@@ -309,12 +313,16 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
   }
 
   json legs = json::array();
+  bool paths_capped = false;
   for (const auto& l : cp.legs) {
+    paths_capped = paths_capped || l.path.time_capped;
     legs.push_back({{"from", l.from_view == SIZE_MAX ? json("home") : json(l.from_view)},
                     {"to", l.to_view == SIZE_MAX ? json("home") : json(l.to_view)},
                     {"solved", l.path.solved},
                     {"valid", l.valid},
                     {"straight_line", l.path.straight_line},
+                    {"iterations", l.path.iterations},
+                    {"time_capped", l.path.time_capped},
                     {"waypoints", l.path.waypoints},
                     {"problem", l.problem},
                     {"planning_seconds", l.path.planning_seconds}});
@@ -323,6 +331,12 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
   for (std::size_t k = 0; k < cp.ordered_views.size(); ++k) {
     views.push_back({{"viewpoint", cp.ordered_views[k]}, {"configuration", cp.configurations[k]}});
   }
+  json selected = cover_json(cp.cover);
+  selected["views"] = std::move(views);
+  json tour = tour_stop_json(cp.tour);
+  tour["seconds"] = cp.tour.tour.cost;
+  tour["leg_seconds"] = cp.tour.tour.leg_costs;
+  tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
   return json{{"name", cell.name},
               {"axes", cell.axis_names()},
               {"home", cell.home},
@@ -331,17 +345,9 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
               {"unreachable", cp.candidates - cp.reachable},
               {"coverage_all_candidates", cp.coverage_all},
               {"coverage_reachable", cp.coverage_reachable},
-              {"selected",
-               {{"count", cp.ordered_views.size()},
-                {"coverage", cp.cover.coverage},
-                {"stop", to_string(cp.cover.stop)},
-                {"views", views}}},
-              {"tour",
-               {{"seconds", cp.tour.tour.cost},
-                {"leg_seconds", cp.tour.tour.leg_costs},
-                {"nearest_neighbour_seconds", cp.nearest_neighbour.cost},
-                {"stop", to_string(cp.tour.stop)}}},
-              {"paths", {{"legs", legs}, {"failed", cp.failed_legs}}},
+              {"selected", std::move(selected)},
+              {"tour", std::move(tour)},
+              {"paths", {{"legs", legs}, {"failed", cp.failed_legs}, {"time_capped", paths_capped}}},
               {"cycle_time",
                {{"motion_seconds", cp.cycle.motion_seconds},
                 {"capture_seconds", cp.cycle.capture_seconds},
@@ -352,6 +358,34 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
                 {"cover", cp.cover_seconds},
                 {"tour", cp.tour_seconds},
                 {"paths", cp.path_seconds}}}};
+}
+
+// Whether a safety cap stopped a search: then the plan depends on machine speed and load.
+json reproducibility_json(const json& doc) {
+  json capped = json::array();
+  const auto check = [&](const json* node, const char* what) {
+    if (node && node->contains("time_capped") && (*node)["time_capped"].get<bool>())
+      capped.push_back(what);
+  };
+  const auto at = [&](std::initializer_list<const char*> path) -> const json* {
+    const json* n = &doc;
+    for (const char* k : path) {
+      if (!n->contains(k)) return nullptr;
+      n = &(*n)[k];
+    }
+    return n;
+  };
+  check(at({"selected"}), "set cover");
+  check(at({"tour"}), "tour");
+  check(at({"cell", "selected"}), "set cover");
+  check(at({"cell", "tour"}), "tour");
+  check(at({"cell", "paths"}), "paths");
+  return json{{"deterministic", capped.empty()},
+              {"capped", capped},
+              {"note", capped.empty() ? "every search stopped on its iteration budgets: the same "
+                                        "seed gives the same plan on any machine"
+                                      : "a wall-clock safety cap stopped a search: this plan "
+                                        "depends on machine speed and load"}};
 }
 
 }  // namespace
@@ -395,7 +429,10 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
     ViewSelectionOptions so;
     so.cover.coverage_target = p.coverage;
     so.cover.time_limit = parse_duration(p.scp_time);
+    so.cover.max_no_improve = p.scp_rounds;
+    so.cover.bound_nodes = p.bound_nodes;
     so.tour.time_limit = parse_duration(p.tour_time);
+    so.tour.max_no_improve = p.tour_rounds;
     so.certify = p.certify;
     so.certify_time_limit = parse_duration(p.certify_time);
     so.certify_method = p.certify_method == "integer-program" ? ExactCoverMethod::kIntegerProgram
@@ -416,6 +453,7 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
     doc["tour"] = s["tour"];
     doc["timings"]["selection"] = sel.seconds;
   }
+  doc["reproducible"] = reproducibility_json(doc);
   if (!p.output.empty()) {
     io::write_text_atomically(p.output, doc.dump(1) + "\n");
     progress.say("wrote {}", p.output);

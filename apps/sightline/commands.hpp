@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "sightline/cover/set_cover.hpp"
+#include "sightline/motion/path_planner.hpp"
+#include "sightline/tour/tour.hpp"
 #include "sightline/viewpoints/sparse_sampling.hpp"
 
 namespace sightline::cli {
@@ -43,8 +46,12 @@ struct PlanCommandOptions {
   std::string refine_tilt = "15deg";  ///< refinement tilts about the image axes
   int evaluation_views = 20;
   double coverage = 0.9;  ///< eta_vis of the set cover; 0 = no selection (evaluation only)
-  std::string scp_time = "10s";
-  std::string tour_time = "10s";
+  std::string scp_time = "10s";   ///< safety cap of the set cover
+  std::size_t scp_rounds = SetCoverOptions{}.max_no_improve;
+  std::uint64_t bound_nodes = SetCoverOptions{}.bound_nodes;
+  std::string tour_time = "10s";  ///< safety cap of the tour search
+  std::size_t tour_rounds = TourOptions{}.max_no_improve;
+  std::size_t path_iterations = motion::PathPlannerOptions{}.max_iterations;
   bool certify = false;
   std::string certify_time = "60s";
   std::string certify_method = "branch-and-bound";

@@ -100,8 +100,22 @@ int main(int argc, char** argv) {
       ->add_option("--coverage", plan.coverage,
                    "Coverage target of the set cover, eta_vis (0 = skip selection and tour)")
       ->check(CLI::Range(0.0, 1.0));
-  plan_cmd->add_option("--scp-time", plan.scp_time, "Time limit of the set cover search (t_scp)");
-  plan_cmd->add_option("--tour-time", plan.tour_time, "Time limit of the tour search (t_rtsp)");
+  plan_cmd->add_option("--scp-rounds", plan.scp_rounds,
+                       "Set cover: VNS rounds without improvement per instance (l_max; the stop "
+                       "rule, besides a proved optimum)")
+      ->check(CLI::PositiveNumber);
+  plan_cmd->add_option("--bound-nodes", plan.bound_nodes,
+                       "Set cover: branch-and-bound nodes per decision for the lower bound (0 = "
+                       "only the trivial bound)");
+  plan_cmd->add_option("--scp-time", plan.scp_time,
+                       "Set cover: wall-clock safety cap (t_scp); if it binds, the plan depends "
+                       "on the machine (plan.json says so)");
+  plan_cmd->add_option("--tour-rounds", plan.tour_rounds,
+                       "Tour: VNS rounds without improvement per instance (the stop rule)")
+      ->check(CLI::PositiveNumber);
+  plan_cmd->add_option("--tour-time", plan.tour_time,
+                       "Tour: wall-clock safety cap (t_rtsp); if it binds, the plan depends on "
+                       "the machine");
   plan_cmd->add_flag("--certify", plan.certify,
                      "Also solve the set cover exactly (CBC) and report the optimum or its bound");
   plan_cmd->add_option("--certify-time", plan.certify_time, "Time limit of the exact set cover");
@@ -112,7 +126,12 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--cell", plan.cell,
                        "Robot cell: abb-dual, single-turntable or a cell YAML (docs/cell.md)");
   plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");
-  plan_cmd->add_option("--path-time", plan.path_time, "Time limit of each RRT-Connect path");
+  plan_cmd->add_option("--path-iterations", plan.path_iterations,
+                       "RRT-Connect iterations per path leg (the stop rule)")
+      ->check(CLI::PositiveNumber);
+  plan_cmd->add_option("--path-time", plan.path_time,
+                       "Wall-clock safety cap of each RRT-Connect leg; if it binds, the plan "
+                       "depends on the machine");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(CLI::PositiveNumber);
   add_common(plan_cmd, common, true, true);

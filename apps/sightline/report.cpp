@@ -22,6 +22,31 @@ double mean(const std::vector<double>& v) {
 }
 }  // namespace
 
+json cover_json(const SetCoverResult& c) {
+  return json{{"count", c.views.size()},
+              {"coverage", c.coverage},
+              {"stop", to_string(c.stop)},
+              {"optimal", c.optimal()},
+              {"lower_bound", c.lower_bound},
+              {"bound", to_string(c.bound)},
+              {"bound_nodes", c.bound_nodes},
+              {"bound_exhausted", c.bound_exhausted},
+              {"greedy_count", c.greedy_views},
+              {"vns_ran", c.vns_ran},
+              {"iterations", c.iterations},
+              {"total_iterations", c.total_iterations},
+              {"polish_swaps", c.polish_swaps},
+              {"time_capped", c.time_capped},
+              {"seconds", c.seconds}};
+}
+
+json tour_stop_json(const TourResult& t) {
+  return json{{"stop", to_string(t.stop)},
+              {"iterations", t.iterations},
+              {"time_capped", t.time_capped()},
+              {"search_seconds", t.seconds}};
+}
+
 json evaluation_json(const CoverageEvaluation& e) {
   return json{
       {"coverage_curve", e.curve}, {"c2", e.c2}, {"c4", e.c4}, {"c6", e.c6}, {"auc", e.auc}};
@@ -111,18 +136,13 @@ json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates)
     v["visible"] = candidates.visibility.column(j).size();
     views.push_back(std::move(v));
   }
-  json doc = {{"views", std::move(views)},
-              {"count", s.cover.views.size()},
-              {"coverage", s.cover.coverage},
-              {"target", double(s.cover.required) /
-                             std::max<std::size_t>(1, candidates.visibility.num_points())},
-              {"best_achievable", s.cover.best_achievable},
-              {"stop", to_string(s.cover.stop)},
-              {"iterations", s.cover.iterations},
-              {"seconds", s.cover.seconds},
-              {"greedy_baseline",
-               {{"count", s.greedy.views.size()},
-                {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}}}};
+  json doc = cover_json(s.cover);
+  doc["views"] = std::move(views);
+  doc["target"] =
+      double(s.cover.required) / std::max<std::size_t>(1, candidates.visibility.num_points());
+  doc["best_achievable"] = s.cover.best_achievable;
+  doc["greedy_baseline"] = {{"count", s.greedy.views.size()},
+                            {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}};
   if (s.exact) {
     doc["exact"] = {{"status", to_string(s.exact->status)}, {"count", s.exact->views.size()},
                     {"lower_bound", s.exact->lower_bound},  {"coverage", s.exact->coverage},
@@ -134,14 +154,13 @@ json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates)
       doc["exact"]["nodes"] = s.exact->nodes;
     }
   }
-  json tour = {{"cost_model", "task space: max(|dp| / linear_speed, angle / angular_speed)"},
-               {"home", pose_json(s.home)},
-               {"order", s.ordered},
-               {"leg_seconds", s.tour.tour.leg_costs},
-               {"seconds", s.tour.tour.cost},
-               {"stop", to_string(s.tour.stop)},
-               {"search_seconds", s.tour.seconds},
-               {"nearest_neighbour_seconds", s.nearest_neighbour.cost}};
+  json tour = tour_stop_json(s.tour);
+  tour["cost_model"] = "task space: max(|dp| / linear_speed, angle / angular_speed)";
+  tour["home"] = pose_json(s.home);
+  tour["order"] = s.ordered;
+  tour["leg_seconds"] = s.tour.tour.leg_costs;
+  tour["seconds"] = s.tour.tour.cost;
+  tour["nearest_neighbour_seconds"] = s.nearest_neighbour.cost;
   return json{{"selected", std::move(doc)}, {"tour", std::move(tour)}};
 }
 

@@ -32,6 +32,10 @@ struct PlanReportInputs {
 nlohmann::json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan);
 nlohmann::json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates);
 nlohmann::json evaluation_json(const CoverageEvaluation& e);
+/// The set cover's result: count, coverage, stop, proved lower bound and its source, caps.
+nlohmann::json cover_json(const SetCoverResult& c);
+/// Why the tour search stopped (and whether the safety cap did it).
+nlohmann::json tour_stop_json(const TourResult& t);
 
 /// One benchmark cell: a model x method, averaged over runs.
 struct BenchCell {

@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include "bit_problem.hpp"
 #include "branch_bound.hpp"
 #include "sightline/core/parallel.hpp"
 
@@ -39,65 +40,6 @@ bool by_gain(const Candidate& x, const Candidate& y) {
   return x.gain != y.gain ? x.gain > y.gain : x.column < y.column;
 }
 
-// The reduced problem: coverable points as bit positions, undominated columns as bitsets.
-struct BitProblem {
-  std::size_t words = 0;
-  std::vector<std::uint64_t> bits;    // reduced column c: bits[c * words, (c + 1) * words)
-  std::vector<std::size_t> original;  // reduced column -> column of A
-  std::vector<std::uint32_t> size;    // points of the reduced column
-  std::size_t required = 0;           // points to cover
-
-  [[nodiscard]] const std::uint64_t* column(std::size_t c) const { return bits.data() + c * words; }
-  [[nodiscard]] std::uint32_t gain(std::size_t c, const std::uint64_t* covered) const {
-    const std::uint64_t* b = column(c);
-    std::uint32_t n = 0;
-    for (std::size_t w = 0; w < words; ++w) n += std::popcount(b[w] & ~covered[w]);
-    return n;
-  }
-};
-
-BitProblem reduce(const VisibilityMatrix& a, std::size_t required, std::size_t& dominated) {
-  BitProblem p;
-  p.required = required;
-  std::vector<std::int64_t> bit(a.num_points(), -1);
-  for (std::uint32_t r : a.row_indices()) bit[r] = 0;
-  std::size_t coverable = 0;
-  for (auto& b : bit)
-    if (b == 0) b = static_cast<std::int64_t>(coverable++);
-  p.words = (coverable + 63) / 64;
-  // Candidate columns, largest first (ties: lowest index), so a dominating column is seen first.
-  std::vector<std::size_t> order;
-  for (std::size_t j = 0; j < a.num_views(); ++j)
-    if (!a.column(j).empty()) order.push_back(j);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-    return a.column(x).size() > a.column(y).size();
-  });
-  std::vector<std::uint64_t> scratch(p.words);
-  dominated = 0;
-  for (std::size_t j : order) {
-    std::fill(scratch.begin(), scratch.end(), 0);
-    for (std::uint32_t r : a.column(j)) {
-      const auto b = static_cast<std::size_t>(bit[r]);
-      scratch[b / 64] |= std::uint64_t{1} << (b % 64);
-    }
-    bool is_dominated = false;
-    for (std::size_t k = 0; k < p.original.size() && !is_dominated; ++k) {
-      const std::uint64_t* other = p.column(k);
-      bool subset = true;
-      for (std::size_t w = 0; w < p.words && subset; ++w) subset = (scratch[w] & ~other[w]) == 0;
-      is_dominated = subset;
-    }
-    if (is_dominated) {
-      ++dominated;
-      continue;
-    }
-    p.bits.insert(p.bits.end(), scratch.begin(), scratch.end());
-    p.original.push_back(j);
-    p.size.push_back(static_cast<std::uint32_t>(a.column(j).size()));
-  }
-  return p;
-}
-
 // The candidates after position `from` of `cands` that still add points to `covered`, with their
 // gains w.r.t. it, sorted by gain.
 void children(const BitProblem& p, std::span<const Candidate> cands, std::size_t from,
@@ -109,7 +51,7 @@ void children(const BitProblem& p, std::span<const Candidate> cands, std::size_t
   std::sort(out.begin(), out.end(), by_gain);
 }
 
-enum class Outcome { kFound, kRefuted, kTimedOut };
+enum class Outcome { kFound, kRefuted, kTimedOut, kExhausted };
 
 // Shared by the root branches of one decision: the lowest root branch that found a solution
 // (so later branches stop and the witness does not depend on scheduling) and the time-out flag.
@@ -125,11 +67,12 @@ struct SharedState {
 class Searcher {
  public:
   Searcher(const BitProblem& p, std::size_t picks, std::size_t target, SharedState& shared,
-           std::size_t branch)
+           std::size_t branch, std::uint64_t node_budget)
       : p_(p),
         target_(target),
         shared_(shared),
         branch_(branch),
+        node_budget_(node_budget),
         covered_(picks + 1),
         lists_(picks + 1),
         prefix_(picks + 1),
@@ -187,8 +130,11 @@ class Searcher {
 
  private:
   bool should_stop(Outcome& why) {
+    if (node_budget_ != 0 && nodes_ >= node_budget_) {
+      why = Outcome::kExhausted;  // this branch's own count: the same on every run
+      return true;
+    }
     if ((++nodes_ & 1023) == 0) {
-      shared_.nodes += 1024;
       if (shared_.has_deadline && Clock::now() > shared_.deadline) shared_.timed_out = true;
     }
     if (shared_.timed_out.load(std::memory_order_relaxed)) {
@@ -206,12 +152,16 @@ class Searcher {
   std::size_t target_;
   SharedState& shared_;
   std::size_t branch_;
+  std::uint64_t node_budget_;
   std::vector<std::vector<std::uint64_t>> covered_;
   std::vector<std::vector<Candidate>> lists_;
   std::vector<std::vector<std::uint64_t>> prefix_;
   std::vector<std::uint32_t> chosen_;
   std::vector<std::uint32_t> solution_;
   std::uint64_t nodes_ = 0;
+
+ public:
+  ~Searcher() { shared_.nodes += nodes_; }
 };
 
 struct Decision {
@@ -220,9 +170,11 @@ struct Decision {
 };
 
 // Can `picks` columns cover `target` points? Root branches run in parallel; the witness is the
-// one of the lowest successful root branch, found by a sequential search inside it.
+// one of the lowest successful root branch, found by a sequential search inside it. With a node
+// limit each root branch gets an equal share, counted by itself: whether a branch finds, refutes
+// or exhausts its share does not depend on the scheduling, nor then does the decision.
 Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int threads,
-                SharedState& shared) {
+                std::uint64_t node_limit, SharedState& shared) {
   Decision d;
   if (picks == 0) return d;
   std::vector<Candidate> root;
@@ -237,12 +189,14 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
     ++branches;
   std::vector<Decision> per_branch(branches);
   shared.found_branch = SIZE_MAX;
+  const std::uint64_t share =
+      node_limit == 0 || branches == 0 ? 0 : std::max<std::uint64_t>(1, node_limit / branches);
   parallel_for(
       branches, threads,
       [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
           if (shared.timed_out || shared.found_branch.load() < i) return;
-          Searcher s(p, picks, target, shared, i);
+          Searcher s(p, picks, target, shared, i, share);
           s.choose(0, root[i].column);
           Outcome o;
           if (root[i].gain >= target) {
@@ -274,7 +228,11 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
     d.solution = per_branch[f].solution;
     return d;
   }
-  d.outcome = shared.timed_out ? Outcome::kTimedOut : Outcome::kRefuted;
+  // No branch found a solution: refuted only if every branch was searched to the end.
+  d.outcome = Outcome::kRefuted;
+  for (const Decision& b : per_branch)
+    if (b.outcome == Outcome::kExhausted) d.outcome = Outcome::kExhausted;
+  if (shared.timed_out) d.outcome = Outcome::kTimedOut;
   return d;
 }
 
@@ -283,10 +241,20 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
 BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, std::size_t required,
                                             std::vector<std::size_t> incumbent,
                                             const BranchAndBoundOptions& options) {
+  std::size_t dominated = 0;
+  const BitProblem p = reduce(a, required, dominated);
+  BranchAndBoundResult r = branch_and_bound_cover(a, p, std::move(incumbent), options);
+  r.dominated_columns = dominated;
+  return r;
+}
+
+BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, const BitProblem& p,
+                                            std::vector<std::size_t> incumbent,
+                                            const BranchAndBoundOptions& options) {
   const auto start = Clock::now();
+  const std::size_t required = p.required;
   BranchAndBoundResult r;
   r.views = std::move(incumbent);
-  BitProblem p = reduce(a, required, r.dominated_columns);
   r.reduced_columns = p.original.size();
   SharedState shared;
   if (options.time_limit > 0) {
@@ -300,17 +268,20 @@ BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, std::size
   std::size_t lower = 0, sum = 0;
   while (lower < sizes.size() && sum < required) sum += sizes[lower++];
   r.lower_bound = std::max<std::size_t>(lower, required > 0 ? 1 : 0);
+  r.trivial_bound = r.lower_bound;
   const auto to_original = [&](const std::vector<std::uint32_t>& cols) {
     std::vector<std::size_t> v;
     for (std::uint32_t c : cols) v.push_back(p.original[c]);
     return v;
   };
   while (r.views.size() > r.lower_bound) {
-    const Decision d = decide(p, r.views.size() - 1, required, options.threads, shared);
+    const Decision d =
+        decide(p, r.views.size() - 1, required, options.threads, options.node_limit, shared);
     if (d.outcome == Outcome::kFound) {
       r.views = to_original(d.solution);
     } else {
       if (d.outcome == Outcome::kRefuted) r.lower_bound = r.views.size();
+      if (d.outcome == Outcome::kExhausted) r.exhausted = true;
       break;
     }
   }
@@ -327,7 +298,8 @@ BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, std::size
     };
     for (;;) {
       const std::size_t best = covered(r.views);
-      const Decision d = decide(p, r.views.size(), best + 1, options.threads, shared);
+      const Decision d =
+          decide(p, r.views.size(), best + 1, options.threads, options.node_limit, shared);
       if (d.outcome != Outcome::kFound) {
         r.coverage_proved_max = d.outcome == Outcome::kRefuted;
         break;

@@ -1,6 +1,7 @@
 // The only translation unit that sees OMPL (RRT-Connect behind plan_joint_path).
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
@@ -24,26 +25,44 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-// OMPL's process-wide state (its seed generator and its console) can only be set once, before the
-// first OMPL RNG exists: done here, on the first call, from that call's seed (docs/motion.md).
-void init_ompl_once(std::uint64_t seed) {
+// OMPL's console is process-wide: silenced once (no seed is set process-wide; every RNG that
+// shapes a path is seeded from the call's seed below, docs/motion.md).
+void silence_ompl_once() {
   static std::once_flag flag;
-  std::call_once(flag, [seed] {
+  std::call_once(flag, [] {
     ompl::msg::noOutputHandler();
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-    auto s = static_cast<std::uint_fast32_t>(mix64(seed) & 0x7fffffffU);
-    ompl::RNG::setSeed(s == 0 ? 1 : s);
   });
 }
 
-// A uniform sampler whose stream depends only on the call's seed (not on how many OMPL RNGs the
-// process created before), so RRT-Connect's sampling is repeatable per call.
+std::uint_fast32_t local_seed(std::uint64_t seed) {
+  const auto s = static_cast<std::uint_fast32_t>(mix64(seed) & 0xffffffffU);
+  return s == 0 ? 1 : s;
+}
+
+// The RNGs that shape a path (the sampler's, RRT-Connect's and the simplifier's) are OMPL
+// classes' protected members; these subclasses seed them from the call's seed, so a path depends
+// only on the query and the seed, not on how many OMPL RNGs the process created before.
 class SeededSampler : public ob::RealVectorStateSampler {
  public:
   SeededSampler(const ob::StateSpace* space, std::uint64_t seed)
       : ob::RealVectorStateSampler(space) {
-    auto s = static_cast<std::uint_fast32_t>(seed & 0xffffffffU);
-    rng_.setLocalSeed(s == 0 ? 1 : s);
+    rng_.setLocalSeed(local_seed(seed));
+  }
+};
+
+class SeededRRTConnect : public og::RRTConnect {
+ public:
+  SeededRRTConnect(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::RRTConnect(si) {
+    rng_.setLocalSeed(local_seed(seed));
+  }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint64_t seed)
+      : og::PathSimplifier(si) {
+    rng_.setLocalSeed(local_seed(seed));
   }
 };
 
@@ -136,7 +155,7 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
     return result;
   }
 
-  init_ompl_once(options.seed);
+  silence_ompl_once();
   auto rv = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned int>(n));
   ob::RealVectorBounds bounds(static_cast<unsigned int>(n));
   for (std::size_t j = 0; j < n; ++j) {
@@ -148,7 +167,7 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
   auto counter = std::make_shared<std::uint64_t>(0);
   const std::uint64_t seed = options.seed;
   rv->setStateSamplerAllocator([seed, counter](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<SeededSampler>(s, derive_seed(seed, (*counter)++));
+    return std::make_shared<SeededSampler>(s, derive_seed(seed, 16 + (*counter)++));
   });
 
   og::SimpleSetup setup(rv);
@@ -178,22 +197,49 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
     g[static_cast<unsigned int>(j)] = qg[j];
   }
   setup.setStartAndGoalStates(s, g);
-  setup.setPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
+  setup.setPlanner(
+      std::make_shared<SeededRRTConnect>(setup.getSpaceInformation(), derive_seed(seed, 1)));
 
-  const ob::PlannerStatus status = setup.solve(options.time_limit);
+  // Stop rule: RRT-Connect evaluates the condition once per iteration, so counting evaluations is
+  // a deterministic iteration budget; the wall clock is only the safety cap.
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(options.time_limit));
+  std::size_t evaluations = 0;
+  bool capped = false;
+  const ob::PlannerTerminationCondition ptc([&] {
+    if (++evaluations > options.max_iterations) return true;
+    if (std::chrono::steady_clock::now() >= deadline) capped = true;
+    return capped;
+  });
+  const ob::PlannerStatus status = setup.solve(ptc);
+  result.iterations = std::min(evaluations, options.max_iterations);
+  result.time_capped = capped;
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !setup.haveExactSolutionPath()) {
     result.states_checked += ompl_checks;
-    const bool timeout =
+    const bool stopped =
         status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION;
-    return fail(timeout ? "RRT-Connect found no path within the time limit of " +
-                              std::to_string(options.time_limit) + " s"
-                        : std::string("RRT-Connect failed: ") + status.asString());
+    return fail(!stopped ? std::string("RRT-Connect failed: ") + status.asString()
+                : capped ? "RRT-Connect found no path within the safety cap of " +
+                               std::to_string(options.time_limit) + " s"
+                         : "RRT-Connect found no path in " +
+                               std::to_string(options.max_iterations) + " iterations");
   }
+  og::PathGeometric& path = setup.getSolutionPath();
   if (options.simplify) {
-    const double left = options.time_limit - seconds_since(t0);
-    setup.simplifySolution(std::max(left, 0.05 * options.time_limit));
+    // A fixed number of rounds of OMPL's simplifications with their default step counts (which
+    // depend only on the path), seeded per call: deterministic, unlike simplifySolution(time).
+    SeededSimplifier simplifier(setup.getSpaceInformation(), derive_seed(seed, 2));
+    for (std::size_t round = 0; round < options.simplify_rounds; ++round) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        result.time_capped = true;
+        break;
+      }
+      bool changed = simplifier.reduceVertices(path);
+      changed = simplifier.collapseCloseVertices(path) || changed;
+      changed = simplifier.shortcutPath(path) || changed;
+      if (!changed) break;
+    }
   }
-  const og::PathGeometric& path = setup.getSolutionPath();
   std::vector<std::vector<double>> waypoints;
   waypoints.reserve(path.getStateCount());
   for (std::size_t i = 0; i < path.getStateCount(); ++i) {

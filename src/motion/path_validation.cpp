@@ -35,6 +35,8 @@ bool JointSpace::contains(std::span<const double> q) const {
 std::string PathPlannerOptions::validate() const {
   if (!(resolution > 0.0) || !std::isfinite(resolution)) return "resolution must be > 0 rad";
   if (!(time_limit > 0.0) || !std::isfinite(time_limit)) return "time_limit must be > 0 s";
+  if (max_iterations == 0) return "max_iterations must be > 0";
+  if (simplify_rounds == 0) return "simplify_rounds must be >= 1";
   return {};
 }
 

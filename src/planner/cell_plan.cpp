@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "sightline/core/error.hpp"
+#include "sightline/core/random.hpp"
 
 namespace sightline {
 namespace {
@@ -118,7 +119,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     leg.from_view = stop_views[k];
     leg.to_view = stop_views[k + 1];
     motion::PathPlannerOptions po = options.paths;
-    po.seed = options.seed + k;
+    po.seed = derive_seed(options.seed, 100 + k);
     leg.path = motion::plan_joint_path(space, validity, *stops[k], *stops[k + 1], po);
     if (leg.path.solved) {
       const auto check = motion::validate_path(space, validity, leg.path.waypoints, po.resolution);

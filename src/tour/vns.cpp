@@ -9,6 +9,7 @@
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
 #include "sightline/core/random.hpp"
+#include "sightline/core/search_budget.hpp"
 #include "sightline/tour/tour.hpp"
 
 namespace sightline {
@@ -17,6 +18,8 @@ const char* to_string(TourStop stop) {
   switch (stop) {
     case TourStop::kTrivial:
       return "trivial";
+    case TourStop::kOptimal:
+      return "optimal";
     case TourStop::kTimeLimit:
       return "time limit";
     case TourStop::kNoImprovement:
@@ -28,14 +31,14 @@ const char* to_string(TourStop stop) {
 }
 
 std::string TourOptions::validate() const {
-  if (!(time_limit >= 0.0)) return "time_limit must be >= 0 s";
+  if (auto why = validate_budget(max_no_improve, max_iterations, time_limit); !why.empty())
+    return why;
+  if (exact_targets > 14) return "exact_targets must be <= 14 (Held-Karp's memory)";
   if (gap < 1) return "gap must be >= 1";
   if (max_gap != 0 && max_gap < gap) return "max_gap must be 0 or >= gap";
   if (candidates < 1) return "candidates must be >= 1";
   if (instances < 1) return "instances must be >= 1";
   if (threads < 0) return "threads must be >= 0";
-  if (time_limit == 0.0 && max_no_improve == 0 && max_iterations == 0)
-    return "no stopping criterion: set time_limit, max_no_improve or max_iterations";
   return {};
 }
 
@@ -346,8 +349,7 @@ class Search {
     std::size_t iterations = 0;
   };
 
-  Outcome run(std::uint64_t seed) {
-    const auto start = Clock::now();
+  Outcome run(std::uint64_t seed, const Deadline& cap) {
     Rng rng(seed);
     Outcome out;
     std::vector<std::size_t> path;
@@ -359,22 +361,14 @@ class Search {
         std::min(len - 1, o_.max_gap == 0 ? len - 1 : static_cast<std::size_t>(o_.max_gap));
     const std::size_t gmin = std::min(gmax, static_cast<std::size_t>(o_.gap));
     std::size_t g = gmin;
-    std::size_t no_improve = 0;
+    RoundBudget budget(o_.max_no_improve, o_.max_iterations, cap);
     while (true) {
-      if (o_.max_iterations != 0 && out.iterations >= o_.max_iterations) {
-        out.stop = TourStop::kIterationLimit;
+      if (const BudgetStop why = budget.check(); why != BudgetStop::kNone) {
+        out.stop = why == BudgetStop::kIterationLimit ? TourStop::kIterationLimit
+                   : why == BudgetStop::kTimeLimit    ? TourStop::kTimeLimit
+                                                      : TourStop::kNoImprovement;
         break;
       }
-      if (o_.max_no_improve != 0 && no_improve >= o_.max_no_improve) {
-        out.stop = TourStop::kNoImprovement;
-        break;
-      }
-      if (o_.time_limit > 0.0 &&
-          std::chrono::duration<double>(Clock::now() - start).count() >= o_.time_limit) {
-        out.stop = TourStop::kTimeLimit;
-        break;
-      }
-      ++out.iterations;
       // Erase g contiguous elements starting at a random position of the circular sequence;
       // the kept path runs from just after the gap to just before it; refill from its end.
       const std::size_t p = uniform_index(rng, len);
@@ -387,15 +381,16 @@ class Search {
       }
       randomized_greedy_insertion(path, in, rng);
       Cycle cand = evaluate(path);
-      if (cand.cost + 1e-12 * std::abs(out.best.cost) < out.best.cost) {
+      const bool improved = cand.cost + 1e-12 * std::abs(out.best.cost) < out.best.cost;
+      budget.record(improved);
+      if (improved) {
         out.best = std::move(cand);
-        no_improve = 0;
         g = gmin;
       } else {
-        ++no_improve;
         g = g >= gmax ? gmin : g + 1;
       }
     }
+    out.iterations = budget.rounds();
     return out;
   }
 
@@ -455,12 +450,23 @@ TourResult vns_tour(const TourProblem& problem, const TourOptions& options) {
     result.seconds = seconds();
     return result;
   }
+  // Held-Karp costs about 2^n x nodes^2 steps: exact only while that stays small (~0.1 s).
+  const double hk_steps = std::ldexp(1.0, static_cast<int>(std::min<std::size_t>(n, 60))) *
+                          static_cast<double>(costs.num_nodes()) *
+                          static_cast<double>(costs.num_nodes());
+  if (n <= options.exact_targets && hk_steps <= 1e8) {
+    result.tour = held_karp_tour(problem, options.exact_targets);
+    result.stop = TourStop::kOptimal;
+    result.seconds = seconds();
+    return result;
+  }
+  const Deadline cap(options.time_limit);
   const NodeInfo info = node_info(costs, options.threads);
   std::vector<Search::Outcome> runs(static_cast<std::size_t>(options.instances));
   parallel_for(runs.size(), options.threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       Search search(costs, info, options);
-      runs[i] = search.run(derive_seed(options.seed, i));
+      runs[i] = search.run(derive_seed(options.seed, i), cap);
     }
   });
   std::size_t best = 0;

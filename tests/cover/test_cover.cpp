@@ -244,6 +244,136 @@ TEST(SetCover, ExactAndVnsAgainstBruteForce) {
               vns_optimal, min_views_seen);
 }
 
+// The planner's set cover with its defaults (budgeted bound, VNS while above it): on instances
+// small enough for brute force the bound always closes, so the count is the optimum, reported as
+// proved, with the bound equal to it.
+TEST(SetCover, DefaultsProveTheOptimumOnSmallInstances) {
+  int feasible = 0, greedy_above = 0;
+  for (std::uint64_t s = 0; s < 50; ++s) {
+    const double density = 0.10 + 0.05 * static_cast<double>(s % 6);
+    const double target = std::vector<double>{0.8, 0.9, 0.95, 1.0}[s % 4];
+    const auto a = random_matrix(30, 12, density, derive_seed(99, s), s % 5 != 0);
+    const std::size_t need = required_points(target, 30);
+    const BruteForce bf = brute_force(a, need);
+    if (!bf.feasible) continue;
+    ++feasible;
+    SetCoverOptions o;
+    o.coverage_target = target;
+    o.seed = s;
+    o.threads = 1;
+    const auto r = vns_set_cover(a, o);
+    ASSERT_TRUE(r.feasible()) << s;
+    EXPECT_EQ(static_cast<int>(r.views.size()), bf.min_views) << s;
+    EXPECT_TRUE(r.optimal()) << s;
+    EXPECT_EQ(r.stop, CoverStop::kOptimal) << s;
+    EXPECT_EQ(static_cast<int>(r.lower_bound), bf.min_views) << s;
+    EXPECT_GE(covered_by(a, r.views), need) << s;
+    EXPECT_EQ(r.covered_points, covered_by(a, r.views)) << s;
+    EXPECT_LE(r.covered_points, bf.best_covered_at_min) << s;
+    EXPECT_FALSE(r.time_capped);
+    greedy_above += static_cast<int>(r.greedy_views) > bf.min_views;
+  }
+  EXPECT_GE(feasible, 40);
+  EXPECT_GE(greedy_above, 1);  // the mix has instances where the plain greedy is not optimal
+}
+
+// The textbook case where the greedy is not optimal: two rows of 7 points (the optimum, 2 views)
+// against columns of 8, 4 and 2 points across both rows, which the greedy takes (3 views).
+TEST(SetCover, GreedyTrapStillSolvedToTheOptimum) {
+  const std::size_t m = 14;
+  std::vector<std::vector<std::uint32_t>> cols = {
+      {0, 1, 2, 3, 4, 5, 6},          // top row
+      {7, 8, 9, 10, 11, 12, 13},      // bottom row
+      {0, 1, 2, 3, 7, 8, 9, 10},      // 8 across
+      {4, 5, 11, 12},                 // 4 across
+      {6, 13}};                       // 2 across
+  std::vector<std::uint8_t> dense(m * cols.size(), 0);
+  for (std::size_t j = 0; j < cols.size(); ++j)
+    for (std::uint32_t r : cols[j]) dense[j * m + r] = 1;
+  const auto a = VisibilityMatrix::from_dense(m, cols.size(), dense);
+  EXPECT_EQ(greedy_set_cover(a).views, (std::vector<std::size_t>{2, 3, 4}));
+  SetCoverOptions o;
+  o.coverage_target = 1.0;
+  const auto r = vns_set_cover(a, o);
+  std::vector<std::size_t> views = r.views;
+  std::sort(views.begin(), views.end());
+  EXPECT_EQ(views, (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(r.greedy_views, 3u);
+  EXPECT_EQ(r.lower_bound, 2u);
+  EXPECT_TRUE(r.optimal());
+  EXPECT_EQ(r.stop, CoverStop::kOptimal);
+  // The bound here comes from the search: the two largest columns (8 + 7) could reach 14.
+  EXPECT_EQ(r.bound, CoverBound::kTrivial);
+  EXPECT_FALSE(r.vns_ran);  // the branch and bound found the 2 and proved it: no VNS needed
+}
+
+// With a bound budget too small to prove anything, the result (including the exhausted bound)
+// is the same for 1 and 2 threads: each root branch counts its own nodes.
+TEST(SetCover, ExhaustedBoundIsDeterministic) {
+  const auto a = random_matrix(400, 60, 0.05, 77, true);
+  SetCoverOptions o;
+  o.coverage_target = 0.95;
+  o.bound_nodes = 200;
+  o.seed = 3;
+  o.threads = 1;
+  const auto r1 = vns_set_cover(a, o);
+  o.threads = 2;
+  const auto r2 = vns_set_cover(a, o);
+  ASSERT_TRUE(r1.feasible());
+  EXPECT_TRUE(r1.bound_exhausted);
+  EXPECT_FALSE(r1.optimal());
+  EXPECT_TRUE(r1.vns_ran);
+  EXPECT_NE(r1.stop, CoverStop::kOptimal);
+  EXPECT_EQ(r1.views, r2.views);
+  EXPECT_EQ(r1.lower_bound, r2.lower_bound);
+  EXPECT_EQ(r1.bound_nodes, r2.bound_nodes);
+  EXPECT_EQ(r1.total_iterations, r2.total_iterations);
+  EXPECT_EQ(r1.polish_swaps, r2.polish_swaps);
+  EXPECT_FALSE(r1.time_capped || r2.time_capped);
+  // The exact solver confirms the reported bound is a true bound.
+  ExactCoverOptions eo;
+  eo.coverage_target = 0.95;
+  eo.time_limit = 1;  // a valid bound and solution whether or not it finishes
+  const auto exact = exact_set_cover(a, eo);
+  EXPECT_LE(r1.lower_bound, exact.views.size());
+  EXPECT_GE(r1.views.size(), exact.lower_bound);
+}
+
+// Swaps at a fixed count never lose coverage and end at a swap-local optimum (checked by trying
+// every single swap by brute force).
+TEST(SetCover, PolishEndsAtASwapLocalOptimum) {
+  for (std::uint64_t s = 0; s < 20; ++s) {
+    const auto a = random_matrix(80, 15, 0.15, derive_seed(31, s));
+    std::vector<std::size_t> views = naive_greedy(a, 3);
+    const std::size_t before = covered_by(a, views);
+    (void)polish_cover(a, views);
+    const std::size_t after = covered_by(a, views);
+    EXPECT_GE(after, before) << s;
+    EXPECT_EQ(views.size(), std::min<std::size_t>(3, views.size())) << s;
+    for (std::size_t i = 0; i < views.size(); ++i)
+      for (std::size_t c = 0; c < a.num_views(); ++c) {
+        if (std::find(views.begin(), views.end(), c) != views.end()) continue;
+        std::vector<std::size_t> other = views;
+        other[i] = c;
+        EXPECT_LE(covered_by(a, other), after) << s << " swap " << i << " -> " << c;
+      }
+  }
+}
+
+// A safety cap that binds is reported (the result is then machine-dependent).
+TEST(SetCover, BindingSafetyCapIsReported) {
+  const auto a = random_matrix(20000, 300, 0.01, 5, true);
+  SetCoverOptions o;
+  o.coverage_target = 0.99;
+  o.max_no_improve = 100000;
+  o.time_limit = 0.05;
+  const auto r = vns_set_cover(a, o);
+  ASSERT_TRUE(r.feasible());
+  EXPECT_TRUE(r.time_capped);
+  EXPECT_GE(r.covered_points, r.required);
+  EXPECT_LT(r.seconds, 5.0);
+}
+
 TEST(SetCover, MergesIdenticalRows) {
   // Points 0..5 all seen by exactly {0, 1}; points 6..9 by {2}; point 10 by nothing.
   std::vector<std::uint8_t> dense(11 * 3, 0);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <thread>
 #include <vector>
 
 #include "sightline/core/error.hpp"
@@ -163,6 +165,38 @@ TEST(PathPlanner, SameSeedSamePathWithoutSimplification) {
   EXPECT_EQ(p1.waypoints, p2.waypoints);
 }
 
+// The path depends only on the query and the seed: simplification included, whatever other
+// OMPL planning ran before it in the process (OMPL's RNGs are seeded per call, not process-wide)
+// and with another thread planning at the same time.
+TEST(PathPlanner, SameSeedSamePathWhateverRanBefore) {
+  const auto space = cube(2, 1.0);
+  const std::vector<Box> boxes{{{-0.1, -1.0}, {0.1, 0.8}}};
+  const auto validity = outside(boxes);
+  const std::vector<double> a{-0.5, -0.5}, b{0.5, -0.5};
+  sm::PathPlannerOptions o;
+  o.seed = 21;
+  const auto p1 = sm::plan_joint_path(space, validity, a, b, o);
+  sm::PathPlannerOptions other = o;
+  for (std::uint64_t seed : {5u, 6u, 7u}) {  // creates and draws from many OMPL RNGs
+    other.seed = seed;
+    (void)sm::plan_joint_path(space, validity, b, a, other);
+  }
+  sm::JointPath p2, p3;
+  std::thread t([&] { p3 = sm::plan_joint_path(space, validity, a, b, o); });
+  p2 = sm::plan_joint_path(space, validity, a, b, o);
+  t.join();
+  ASSERT_TRUE(p1.solved && p2.solved && p3.solved);
+  EXPECT_FALSE(p1.time_capped);
+  EXPECT_EQ(p1.waypoints, p2.waypoints);
+  EXPECT_EQ(p1.waypoints, p3.waypoints);
+  EXPECT_EQ(p1.iterations, p2.iterations);
+  // Another seed explores differently (not a constant path).
+  other.seed = 22;
+  const auto q = sm::plan_joint_path(space, validity, a, b, other);
+  ASSERT_TRUE(q.solved);
+  expect_valid_path(q, space, validity, boxes, a, b, o.resolution);
+}
+
 TEST(PathPlanner, GoalInsideObstacle) {
   const auto space = cube(2, 1.0);
   const auto validity = outside({Box{{0.4, -0.2}, {0.6, 0.2}}});
@@ -182,19 +216,35 @@ TEST(PathPlanner, OutOfBoundsGoal) {
   EXPECT_NE(p.failure.find("limits"), std::string::npos) << p.failure;
 }
 
-TEST(PathPlanner, EnclosedStartTimesOut) {
+// A closed square ring around the start: valid inside |q| < 0.2 or outside |q| > 0.3.
+bool outside_ring(std::span<const double> q) {
+  const double m = std::max(std::abs(q[0]), std::abs(q[1]));
+  return m < 0.2 || m > 0.3;
+}
+
+TEST(PathPlanner, EnclosedStartStopsOnItsIterationBudget) {
   const auto space = cube(2, 1.0);
-  // A closed square ring around the start: valid inside |q| < 0.2 or outside |q| > 0.3.
-  const sm::StateValidity validity = [](std::span<const double> q) {
-    const double m = std::max(std::abs(q[0]), std::abs(q[1]));
-    return m < 0.2 || m > 0.3;
-  };
   const std::vector<double> a{0.0, 0.0}, b{0.7, 0.7};
   sm::PathPlannerOptions o;
-  o.time_limit = 0.3;
-  const auto p = sm::plan_joint_path(space, validity, a, b, o);
+  o.max_iterations = 3000;
+  o.time_limit = 60.0;  // the cap must not be what stops it
+  const auto p = sm::plan_joint_path(space, outside_ring, a, b, o);
   EXPECT_FALSE(p.solved);
-  EXPECT_NE(p.failure.find("time limit"), std::string::npos) << p.failure;
+  EXPECT_FALSE(p.time_capped);
+  EXPECT_EQ(p.iterations, 3000u);
+  EXPECT_NE(p.failure.find("3000 iterations"), std::string::npos) << p.failure;
+}
+
+TEST(PathPlanner, EnclosedStartStopsOnTheSafetyCap) {
+  const auto space = cube(2, 1.0);
+  const std::vector<double> a{0.0, 0.0}, b{0.7, 0.7};
+  sm::PathPlannerOptions o;
+  o.max_iterations = std::numeric_limits<std::size_t>::max();
+  o.time_limit = 0.3;
+  const auto p = sm::plan_joint_path(space, outside_ring, a, b, o);
+  EXPECT_FALSE(p.solved);
+  EXPECT_TRUE(p.time_capped);
+  EXPECT_NE(p.failure.find("safety cap"), std::string::npos) << p.failure;
   EXPECT_LT(p.planning_seconds, 0.3 + 1.0);
 }
 

@@ -53,11 +53,21 @@ struct CoverageEvaluation {
 // Randomized greedy VNS (Algorithms 6 and 7)
 
 struct SetCoverOptions {
-  double coverage_target = 0.9;       ///< eta_vis, fraction of points to cover, in (0, 1]
-  double time_limit = 10.0;           ///< t_max, seconds per instance; 0 = no time limit
-  std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = no limit
-  std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
-  int discard = 2;                    ///< g, elements discarded per round (>= 1)
+  double coverage_target = 0.9;  ///< eta_vis, fraction of points to cover, in (0, 1]
+  // Stop rules (docs/cover.md, "Stop rules"). The search ends as soon as its count equals the
+  // proved lower bound; otherwise on the count budgets, which make it deterministic.
+  std::size_t max_no_improve = 200;  ///< l_max, non-improving VNS rounds per instance; 0 = none
+  std::size_t max_iterations = 0;    ///< VNS rounds per instance; 0 = no limit
+  double time_limit = 10.0;  ///< safety cap (s) on the whole call, all instances together; 0 =
+                             ///< none. Hitting it makes the result machine-dependent (reported)
+  /// Lower bound: search nodes per decision of the budgeted branch and bound that tries to
+  /// refute one view fewer than the incumbent (0 = only the trivial bound). Deterministic.
+  std::uint64_t bound_nodes = 5000;
+  /// At the final count, search for more points: the VNS at a fixed count for coverage_rounds
+  /// non-improving rounds per instance (0 = skipped), then best-improvement swaps.
+  bool polish = true;
+  std::size_t coverage_rounds = 50;
+  int discard = 2;     ///< g, elements discarded per round (>= 1)
   int max_discard = 4;  ///< if > discard, the discard size grows by one per non-improving
                         ///< round up to this, then cycles back to `discard`; <= discard (e.g.
                         ///< 0) = fixed at `discard`, as in the paper
@@ -72,12 +82,19 @@ struct SetCoverOptions {
 
 enum class CoverStop {
   kInfeasible,      ///< the target exceeds what all columns together cover; nothing searched
-  kOptimal,         ///< proved optimal by the trivial bound (0 views, or 1 view)
-  kTimeLimit,       ///< t_max elapsed (result depends on machine speed)
-  kNoImprovement,   ///< l_max non-improving rounds in a row
-  kIterationLimit,  ///< max_iterations rounds
+  kOptimal,         ///< the count equals the proved lower bound
+  kTimeLimit,       ///< the safety cap elapsed (result depends on machine speed and load)
+  kNoImprovement,   ///< l_max non-improving rounds in a row (count not proved optimal)
+  kIterationLimit,  ///< max_iterations rounds (count not proved optimal)
 };
 [[nodiscard]] const char* to_string(CoverStop stop);
+
+/// Where the lower bound comes from.
+enum class CoverBound {
+  kTrivial,         ///< the fewest largest columns whose sizes reach the target
+  kBranchAndBound,  ///< the budgeted branch and bound refuted one view fewer
+};
+[[nodiscard]] const char* to_string(CoverBound bound);
 
 struct SetCoverResult {
   std::vector<std::size_t> views;  ///< selected columns, in insertion order
@@ -85,21 +102,38 @@ struct SetCoverResult {
   double coverage = 0.0;                       ///< covered fraction of all points
   double best_achievable = 0.0;                ///< fraction covered by all columns together
   std::size_t required = 0;                    ///< points the target asks for
-  CoverStop stop = CoverStop::kNoImprovement;  ///< why the best instance stopped
-  int best_instance = 0;
+  CoverStop stop = CoverStop::kNoImprovement;  ///< why the search stopped
+  std::size_t lower_bound = 0;                 ///< proved: no fewer views reach the target
+  CoverBound bound = CoverBound::kTrivial;
+  bool bound_exhausted = false;    ///< the branch and bound ran out of bound_nodes
+  std::uint64_t bound_nodes = 0;   ///< nodes the branch and bound searched
+  std::size_t greedy_views = 0;    ///< the plain greedy's count (the first incumbent)
+  bool vns_ran = false;            ///< false when the bound proved the incumbent optimal first
+  int best_instance = -1;          ///< VNS instance of the solution (-1: the branch and bound's)
   std::size_t iterations = 0;        ///< VNS rounds of the best instance
   std::size_t total_iterations = 0;  ///< VNS rounds of all instances
-  double seconds = 0.0;              ///< wall time
+  std::size_t polish_swaps = 0;      ///< coverage-improving swaps applied at the final count
+  bool time_capped = false;  ///< the safety cap stopped something: not reproducible
+  double bound_seconds = 0.0;  ///< wall time of the lower bound
+  double seconds = 0.0;        ///< wall time
 
   [[nodiscard]] bool feasible() const { return stop != CoverStop::kInfeasible; }
+  [[nodiscard]] bool optimal() const { return feasible() && views.size() == lower_bound; }
 };
 
-/// Fewest views reaching options.coverage_target. Throws sightline::Error on invalid options.
-/// When the target is infeasible the result has stop == kInfeasible and holds the plain greedy
-/// cover of everything coverable. Deterministic for a seed (any thread count) unless the time
-/// limit is what stopped an instance.
+/// Fewest views reaching options.coverage_target: the plain greedy's solution, a budgeted branch
+/// and bound for a lower bound (and a better solution when it finds one), the randomized greedy
+/// VNS while the count is above the bound, then swaps for coverage at that count. Throws
+/// sightline::Error on invalid options. When the target is infeasible the result has stop ==
+/// kInfeasible and holds the plain greedy cover of everything coverable. Deterministic for a
+/// seed (any thread count, any machine load) unless time_capped.
 [[nodiscard]] SetCoverResult vns_set_cover(const VisibilityMatrix& a,
                                            const SetCoverOptions& options);
+
+/// Swap local search at a fixed count: while replacing one view of `views` by a column not in
+/// it covers more points, apply the best such swap (ties: earliest view, lowest column). Never
+/// lowers coverage; deterministic. Returns the number of swaps made.
+std::size_t polish_cover(const VisibilityMatrix& a, std::vector<std::size_t>& views);
 
 // ---------------------------------------------------------------------------------------------
 // Exact reference: branch and bound over bitsets (default) or the integer program (CBC)

@@ -39,11 +39,14 @@ using StateValidity = std::function<bool(std::span<const double>)>;
 
 struct PathPlannerOptions {
   double resolution = 0.01;  // rad: longest axis step between checked states along a segment, > 0
-  // s: wall-clock budget of the RRT-Connect search, > 0; simplification then gets what is left
-  // of it (at least 5 % of it, so a call may overrun the budget by that much)
+  // RRT-Connect iterations (tree extensions of both trees), > 0: the deterministic stop rule
+  std::size_t max_iterations = 20000;
+  // s: wall-clock safety cap of the whole call (search and simplification), > 0; hitting it
+  // makes the result machine-dependent (JointPath::time_capped)
   double time_limit = 5.0;
-  bool simplify = true;    // shortcut / smooth the RRT-Connect path (OMPL's PathSimplifier)
-  std::uint64_t seed = 1;  // seeds the planner's sampler (see docs/motion.md: determinism)
+  bool simplify = true;  // shortcut the RRT-Connect path (OMPL's PathSimplifier, seeded per call)
+  std::size_t simplify_rounds = 5;  // rounds of vertex reduction, collapse and shortcuts, >= 1
+  std::uint64_t seed = 1;  // seeds the sampler, RRT-Connect and the simplifier of this call only
 
   /// The problem in words, empty if fine.
   [[nodiscard]] std::string validate() const;
@@ -54,12 +57,16 @@ struct JointPath {
   bool solved = false;
   std::string failure;             // why not solved, in words (empty when solved)
   bool straight_line = false;      // solved by the straight segment start->goal, without OMPL
+  bool time_capped = false;        // the wall-clock cap stopped the search or the simplification
+  std::size_t iterations = 0;      // RRT-Connect iterations used (0 for a straight line)
   double planning_seconds = 0.0;   // wall clock of the whole call
   std::size_t states_checked = 0;  // calls of the validity callback made by this call
 };
 
 /// A valid path from start to goal: the straight segment if it is valid at options.resolution,
-/// else RRT-Connect (OMPL) within options.time_limit, then simplified. Never hangs: an impossible
+/// else RRT-Connect (OMPL) within options.max_iterations, then simplified by a fixed number of
+/// rounds; the same query and seed give the same path in any process, call order or load unless
+/// time_capped. Never hangs: an impossible
 /// query (start or goal invalid or out of bounds, goal unreachable) returns solved = false with a
 /// reason. Throws sightline::Error on malformed input (invalid space or options, wrong sizes).
 [[nodiscard]] JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity,

@@ -92,9 +92,13 @@ struct LocalSearchOptions {
                                 const LocalSearchOptions& options = {});
 
 struct TourOptions {
-  double time_limit = 10.0;           ///< t_max, seconds per instance; 0 = no time limit
-  std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds before stopping; 0 = none
+  /// Tours of at most this many targets are solved exactly (Held-Karp, <= 14) and need no search;
+  /// 0 = always search.
+  std::size_t exact_targets = 10;
+  std::size_t max_no_improve = 1000;  ///< l_max, non-improving rounds per instance; 0 = none
   std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
+  double time_limit = 10.0;  ///< safety cap (s) on the whole call, all instances together; 0 =
+                             ///< none. Hitting it makes the result machine-dependent (reported)
   int gap = 2;                        ///< g, contiguous elements erased per round (>= 1)
   int max_gap = 10;    ///< the gap grows by one per non-improving round up to this, then cycles
                        ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
@@ -113,7 +117,8 @@ struct TourOptions {
 
 enum class TourStop {
   kTrivial,         ///< at most one target: the tour is optimal by construction
-  kTimeLimit,       ///< t_max elapsed (result depends on machine speed)
+  kOptimal,         ///< solved exactly (Held-Karp, at most exact_targets targets)
+  kTimeLimit,       ///< the safety cap elapsed (result depends on machine speed and load)
   kNoImprovement,   ///< l_max non-improving rounds in a row
   kIterationLimit,  ///< max_iterations rounds
 };
@@ -126,11 +131,12 @@ struct TourResult {
   std::size_t iterations = 0;        ///< VNS rounds of the best instance
   std::size_t total_iterations = 0;  ///< VNS rounds of all instances
   double seconds = 0.0;              ///< wall time
+  [[nodiscard]] bool time_capped() const { return stop == TourStop::kTimeLimit; }
 };
 
 /// Randomized greedy insertion (Algorithm 8) + VNS with the contiguous-gap neighbourhood
-/// (Algorithm 6). Throws sightline::Error on invalid options or problem. Deterministic for a
-/// seed (any thread count) unless the time limit is what stopped an instance.
+/// (Algorithm 6), or Held-Karp for small tours. Throws sightline::Error on invalid options or
+/// problem. Deterministic for a seed (any thread count, any load) unless the cap stopped it.
 [[nodiscard]] TourResult vns_tour(const TourProblem& problem, const TourOptions& options);
 
 }  // namespace sightline

@@ -1,0 +1,87 @@
+// Stop rules shared by the randomized searches (the set cover VNS, the tour VNS). The default rules
+// are counts (rounds without improvement, rounds in all), so a search's result depends only on its
+// seed and input; the wall-clock limit is a safety cap over the whole call (all instances
+// together), and when it is what stops a search the result depends on machine speed and load, so
+// callers report it. Rationale: docs/cover.md, "Stop rules".
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace sightline {
+
+/// Why one search instance stopped its rounds.
+enum class BudgetStop {
+  kNone,            ///< still running
+  kNoImprovement,   ///< max_no_improve rounds in a row without improvement
+  kIterationLimit,  ///< max_iterations rounds
+  kTimeLimit,       ///< the wall-clock cap (machine-dependent)
+};
+
+/// A point in wall-clock time shared by the instances of one call; `seconds` <= 0: never expires.
+class Deadline {
+ public:
+  explicit Deadline(double seconds)
+      : active_(seconds > 0),
+        at_(std::chrono::steady_clock::now() +
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                std::chrono::duration<double>(seconds > 0 ? seconds : 0))) {}
+  [[nodiscard]] bool active() const { return active_; }
+  [[nodiscard]] bool expired() const {
+    return active_ && std::chrono::steady_clock::now() >= at_;
+  }
+  /// Seconds left (a large number when inactive, 0 when expired).
+  [[nodiscard]] double remaining() const {
+    if (!active_) return 1e300;
+    const double s =
+        std::chrono::duration<double>(at_ - std::chrono::steady_clock::now()).count();
+    return s > 0 ? s : 0;
+  }
+
+ private:
+  bool active_;
+  std::chrono::steady_clock::time_point at_;
+};
+
+/// The round counter of one instance against the count budgets and the shared cap. Budgets of 0
+/// are disabled.
+class RoundBudget {
+ public:
+  RoundBudget(std::size_t max_no_improve, std::size_t max_iterations, const Deadline& cap)
+      : max_no_improve_(max_no_improve), max_iterations_(max_iterations), cap_(cap) {}
+
+  /// Checked before each round: the reason to stop, or kNone to run one more round.
+  [[nodiscard]] BudgetStop check() const {
+    if (max_iterations_ != 0 && rounds_ >= max_iterations_) return BudgetStop::kIterationLimit;
+    if (max_no_improve_ != 0 && no_improve_ >= max_no_improve_) return BudgetStop::kNoImprovement;
+    if (cap_.expired()) return BudgetStop::kTimeLimit;
+    return BudgetStop::kNone;
+  }
+  /// Records one round and whether it improved the instance's best.
+  void record(bool improved) {
+    ++rounds_;
+    no_improve_ = improved ? 0 : no_improve_ + 1;
+  }
+  [[nodiscard]] std::size_t rounds() const { return rounds_; }
+  [[nodiscard]] std::size_t rounds_without_improvement() const { return no_improve_; }
+
+ private:
+  std::size_t max_no_improve_, max_iterations_;
+  const Deadline& cap_;
+  std::size_t rounds_ = 0, no_improve_ = 0;
+};
+
+/// The shared validation of the budgets: empty if usable, else the problem in words. `what`
+/// names the search in the message (e.g. "set cover").
+[[nodiscard]] inline std::string validate_budget(std::size_t max_no_improve,
+                                                 std::size_t max_iterations, double time_limit) {
+  if (!(time_limit >= 0.0) || time_limit > 1e9)
+    return "time_limit must be between 0 and 1e9 s";
+  if (max_no_improve == 0 && max_iterations == 0)
+    return "no deterministic stopping rule: set max_no_improve or max_iterations (time_limit is "
+           "only a safety cap)";
+  return {};
+}
+
+}  // namespace sightline
