@@ -37,7 +37,7 @@ json cover_json(const SetCoverResult& c) {
               {"total_iterations", c.total_iterations},
               {"polish_swaps", c.polish_swaps},
               {"time_capped", c.time_capped},
-              {"seconds", c.seconds}};
+              {"search_seconds", c.seconds}};
 }
 
 json tour_stop_json(const TourResult& t) {

@@ -161,12 +161,13 @@ class Searcher {
   std::uint64_t nodes_ = 0;
 
  public:
-  ~Searcher() { shared_.nodes += nodes_; }
+  [[nodiscard]] std::uint64_t nodes() const { return nodes_; }
 };
 
 struct Decision {
   Outcome outcome = Outcome::kRefuted;
   std::vector<std::uint32_t> solution;  // reduced columns, when found
+  std::uint64_t nodes = 0;              // nodes searched
 };
 
 // Can `picks` columns cover `target` points? Root branches run in parallel; the witness is the
@@ -212,6 +213,7 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
             o = s.dfs(1, picks - 1, root[i].gain, child);
           }
           per_branch[i].outcome = o;
+          per_branch[i].nodes = s.nodes();
           if (o == Outcome::kFound) {
             per_branch[i].solution = s.solution();
             std::size_t cur = shared.found_branch.load();
@@ -223,7 +225,12 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
       1);
   // Without a time-out every branch before f ran to completion without a solution, so f's
   // witness does not depend on scheduling; after one it is still a valid (smaller) solution.
-  if (const std::size_t f = shared.found_branch.load(); f != SIZE_MAX) {
+  // Nodes are counted over the branches that ran to their end whatever the scheduling: all of
+  // them, or those up to the successful one (later ones may have been cut at any point).
+  const std::size_t f = shared.found_branch.load();
+  for (std::size_t i = 0; i < branches && i <= f; ++i) d.nodes += per_branch[i].nodes;
+  shared.nodes += d.nodes;
+  if (f != SIZE_MAX) {
     d.outcome = Outcome::kFound;
     d.solution = per_branch[f].solution;
     return d;

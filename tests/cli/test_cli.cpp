@@ -1,7 +1,11 @@
 // The command line as a user meets it: exit codes, one-line errors naming the file, no partial
 // output, machine-readable summaries.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <optional>
 
 #include <algorithm>
 #include <array>
@@ -219,6 +223,86 @@ TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
        at = text.find("MoveAbsJ", at + 1))
     ++moves;
   EXPECT_EQ(moves, waypoints);
+}
+
+namespace {
+
+// The plan without what may differ between runs: wall-clock times and the thread count.
+void strip_run_dependent(nlohmann::json& j) {
+  if (j.is_object()) {
+    for (const char* k : {"timings", "search_seconds", "planning_seconds", "sampling_seconds",
+                          "bound_seconds", "threads", "programs"})
+      j.erase(k);
+    for (auto& [key, value] : j.items()) strip_run_dependent(value);
+  } else if (j.is_array()) {
+    for (auto& v : j) strip_run_dependent(v);
+  }
+}
+
+// Two busy processes, one per core, for as long as the object lives.
+class CpuLoad {
+ public:
+  explicit CpuLoad(int processes) {
+    for (int i = 0; i < processes; ++i) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        volatile unsigned long x = 0;
+        for (;;) x = x + 1;  // spins until killed
+      }
+      if (pid > 0) pids_.push_back(pid);
+    }
+  }
+  ~CpuLoad() {
+    for (pid_t pid : pids_) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+  [[nodiscard]] std::size_t running() const { return pids_.size(); }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+
+}  // namespace
+
+// "Same seed, same plan, whatever the thread count", and whatever the machine load: every search
+// stops on its count budgets (or a proved optimum), never on the wall clock.
+TEST_F(Cli, SameSeedSamePlanForAnyThreadCountAndLoad) {
+  TriangleMesh box = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
+  box.transform(1000.0, Vec3::Zero());
+  save_mesh_ply(dir_ / "box.ply", box);
+  struct Case {
+    std::string mesh, extra;
+  };
+  const std::vector<Case> cases = {{"cup.ply", "--delta 2mm"},
+                                   {"box.ply", "--delta 2mm"},
+                                   {"cup.ply", "--delta 3mm --cell abb-dual"}};
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE(cases[c].mesh + " " + cases[c].extra);
+    std::vector<nlohmann::json> plans;
+    for (int variant = 0; variant < 3; ++variant) {  // 1 thread, 2 threads, 2 threads loaded
+      const std::string sub = "run" + std::to_string(c) + "_" + std::to_string(variant);
+      fs::create_directories(dir_ / sub);
+      const std::string out = p(sub + "/plan.json");
+      const std::string threads = variant == 0 ? "1" : "2";
+      std::optional<CpuLoad> load;
+      if (variant == 2) load.emplace(2);
+      const CliRun r = run("plan " + p(cases[c].mesh) + " " + cases[c].extra + " --seed 7 --threads " +
+                           threads + " -o " + out + " -q");
+      if (variant == 2) ASSERT_EQ(load->running(), 2u);
+      load.reset();
+      ASSERT_EQ(r.code, 0) << r.err;
+      std::ifstream in(out);
+      nlohmann::json j = nlohmann::json::parse(in);
+      ASSERT_TRUE(j["reproducible"]["deterministic"].get<bool>()) << j["reproducible"].dump();
+      strip_run_dependent(j);
+      plans.push_back(std::move(j));
+    }
+    ASSERT_TRUE(plans[0].contains("selected") || plans[0].contains("cell"));
+    EXPECT_TRUE(plans[0] == plans[1]) << nlohmann::json::diff(plans[0], plans[1]).dump();
+    EXPECT_TRUE(plans[0] == plans[2]) << nlohmann::json::diff(plans[0], plans[2]).dump();
+  }
 }
 
 TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
