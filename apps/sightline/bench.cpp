@@ -11,15 +11,15 @@
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
-#include "sightline/raycast/ray_caster.hpp"
-#include "sightline/sampling/surface_points.hpp"
+#include "sightline/pipeline/plan.hpp"
 
 namespace sightline::cli {
 
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
+int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
+              const CancelToken* cancel) {
   if (!fs::is_directory(bench.models_dir)) {
     throw Error(with_file(bench.models_dir, "models folder does not exist"));
   }
@@ -48,11 +48,20 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
   for (const auto& m : bench.methods) (void)parse_view_method(m);
   fs::create_directories(bench.out_dir);
 
-  const ScannerModel scanner = scanner_by_name_or_file(common.sensor);
-  MeasurementSpec spec;
-  spec.delta_max = parse_length(common.delta);
-  spec.theta_max = parse_angle(common.theta_max);
-  if (auto why = spec.validate(); !why.empty()) throw Error(why);
+  // Every model x method x run through the library's pipeline: the part prepared per run seed
+  // (surface sampling is outside T), then plan_part with the evaluation only (coverage 0).
+  PartSettings part_settings = part_settings_of(common);
+  const ScannerModel scanner = scanner_by_name_or_file(part_settings.sensor);
+  std::vector<PlanSettings> method_settings;
+  for (const std::string& method : bench.methods) {
+    PlanCommandOptions po = bench.plan;
+    po.method = method;
+    po.coverage = 0;
+    po.cell.clear();
+    method_settings.push_back(plan_settings(common, po));
+  }
+  RunControl control;
+  control.cancel = cancel;
 
   BenchTable table;
   std::vector<std::string> models;
@@ -63,20 +72,18 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
     const MeshLoadResult loaded = load_mesh(file, mo);
     const std::string model = file.stem().string();
     models.push_back(model);
-    const auto caster = make_embree_caster(loaded.mesh);
     for (int run = 1; run <= bench.runs; ++run) {
-      SamplingOptions so;
-      so.delta_max = spec.delta_max;
-      so.seed = std::uint64_t(run);
-      so.threads = common.threads;
-      const SamplingResult sampled = sample_surface(loaded.mesh, so);
-      const SimulationScene scene(sampled.points, *caster);
-      for (const std::string& method : bench.methods) {
-        PlanCommandOptions po = bench.plan;
-        po.method = method;
-        ViewPlannerOptions o = planner_options(common, po, spec);
-        o.seed = std::uint64_t(run);
-        const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, o);
+      PartSettings ps = part_settings;  // the mesh is in metres and fitted already
+      ps.units = InputUnits::kMetre;
+      ps.fit_length = 0;
+      ps.seed = std::uint64_t(run);
+      const Part part = Part::from_mesh(loaded.mesh, ps, file.string(), control);
+      for (std::size_t mi = 0; mi < bench.methods.size(); ++mi) {
+        const std::string& method = bench.methods[mi];
+        PlanSettings settings = method_settings[mi];
+        settings.seed = std::uint64_t(run);
+        const PartPlan planned = plan_part(part, settings, control);
+        const ViewPlan& plan = planned.views;
         BenchCell& cell = table[method][model];
         cell.c2.push_back(plan.evaluation.c2);
         cell.c4.push_back(plan.evaluation.c4);
@@ -85,19 +92,15 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
         cell.seconds.push_back(plan.timings.total);
         cell.views.push_back(double(plan.candidates.views.size()));
         cell.curves.push_back(plan.evaluation.curve);
+        const json document = json::parse(plan_document(part, planned));
         json r = {{"model", model},
                   {"method", method},
                   {"run", run},
-                  {"points", sampled.points.size()},
+                  {"points", part.points().size()},
                   {"viewpoints_simulated", plan.candidates.views.size()},
                   {"rays_cast", plan.rays_cast},
-                  {"evaluation", evaluation_json(plan.evaluation)},
-                  {"timings",
-                   {{"candidates", plan.timings.candidates},
-                    {"simulation", plan.timings.simulation},
-                    {"refinement", plan.timings.refinement},
-                    {"evaluation", plan.timings.evaluation},
-                    {"total", plan.timings.total}}}};
+                  {"evaluation", document["evaluation"]},
+                  {"timings", document["timings"]}};
         runs_json.push_back(r);
         if (!common.quiet) {
           std::fprintf(stderr,
@@ -112,8 +115,8 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench) {
   }
   json doc = {{"format", "sightline-bench"},
               {"sensor", scanner.name},
-              {"delta_max_m", spec.delta_max},
-              {"theta_max_deg", rad2deg(spec.theta_max)},
+              {"delta_max_m", part_settings.delta_max},
+              {"theta_max_deg", rad2deg(part_settings.theta_max)},
               {"fit", bench.fit},
               {"runs_per_cell", bench.runs},
               {"threads", common.threads},

@@ -7,10 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sightline/cover/set_cover.hpp"
-#include "sightline/motion/path_planner.hpp"
-#include "sightline/tour/tour.hpp"
-#include "sightline/viewpoints/sparse_sampling.hpp"
+#include "sightline/pipeline/plan.hpp"
 
 namespace sightline::cli {
 
@@ -28,8 +25,10 @@ struct CommonOptions {
 };
 
 int run_inspect(const CommonOptions& common, const std::string& mesh);
-int run_sample(const CommonOptions& common, const std::string& mesh, const std::string& output);
-int run_simulate(const CommonOptions& common, const std::string& mesh, const std::string& views);
+int run_sample(const CommonOptions& common, const std::string& mesh, const std::string& output,
+               const CancelToken* cancel);
+int run_simulate(const CommonOptions& common, const std::string& mesh, const std::string& views,
+                 const CancelToken* cancel);
 
 struct PlanCommandOptions {
   std::string method = "sparse";
@@ -60,7 +59,12 @@ struct PlanCommandOptions {
   std::string path_time = "5s";
   std::string output;  ///< plan.json path ("" = none)
 };
-int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan);
+int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan,
+             const CancelToken* cancel);
+/// The library's settings a plan command stands for (shared by `plan` and `bench`); throws Error
+/// naming the option when one is invalid.
+PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions& p);
+PartSettings part_settings_of(const CommonOptions& common);
 
 struct BenchCommandOptions {
   std::string models_dir;
@@ -71,7 +75,8 @@ struct BenchCommandOptions {
   std::string out_dir;
   PlanCommandOptions plan;
 };
-int run_bench(const CommonOptions& common, const BenchCommandOptions& bench);
+int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
+              const CancelToken* cancel);
 
 int run_example(const std::string& shape, const std::string& output);
 

@@ -2,6 +2,7 @@
 // is in commands.cpp and the library.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -10,6 +11,14 @@
 using namespace sightline::cli;
 
 namespace {
+
+// Ctrl-C (or SIGTERM) cancels the running command cooperatively: the library stops within about
+// a second and nothing is written; a second signal ends the process at once.
+sightline::CancelToken g_cancel;
+extern "C" void on_interrupt(int sig) {
+  g_cancel.cancel();
+  std::signal(sig, SIG_DFL);
+}
 
 void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner_options) {
   cmd->add_flag("--json", c.json, "Print a machine-readable summary on stdout");
@@ -171,11 +180,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (*inspect) return run_inspect(common, mesh);
-    if (*sample) return run_sample(common, mesh, output);
-    if (*simulate) return run_simulate(common, mesh, views);
-    if (*plan_cmd) return run_plan(common, mesh, plan);
-    if (*bench_cmd) return run_bench(common, bench);
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+    if (*sample) return run_sample(common, mesh, output, &g_cancel);
+    if (*simulate) return run_simulate(common, mesh, views, &g_cancel);
+    if (*plan_cmd) return run_plan(common, mesh, plan, &g_cancel);
+    if (*bench_cmd) return run_bench(common, bench, &g_cancel);
     if (*example) return run_example(shape, output);
+  } catch (const sightline::Cancelled&) {
+    std::fprintf(stderr, "sightline: interrupted; nothing was written\n");
+    return 130;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sightline: error: %s\n", e.what());
     return 1;

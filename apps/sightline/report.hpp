@@ -1,4 +1,4 @@
-// JSON, Markdown and PNG output of plans and benchmarks (schema: docs/plan-format.md).
+// Markdown and PNG output of the benchmark (the plan document is written by the library).
 #pragma once
 
 #include <map>
@@ -6,36 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "sightline/mesh/mesh_io.hpp"
-#include "sightline/planner/view_planner.hpp"
-#include "sightline/planner/view_selection.hpp"
 
 namespace sightline::cli {
-
-nlohmann::json mesh_stats_json(const MeshStatistics& s);
-
-struct CommonOptions;
-struct PlanCommandOptions;
-/// The planner options a plan command stands for (shared by `plan` and `bench`).
-ViewPlannerOptions planner_options(const CommonOptions& common, const PlanCommandOptions& p,
-                                   const MeasurementSpec& spec);
-
-struct PlanReportInputs {
-  std::string mesh_path;
-  MeshStatistics mesh_stats;
-  ScannerModel scanner;
-  ViewPlannerOptions options;
-  std::size_t points = 0;
-  double sampling_seconds = 0;
-};
-
-nlohmann::json plan_to_json(const PlanReportInputs& in, const ViewPlan& plan);
-nlohmann::json selection_to_json(const ViewSelection& s, const ViewCandidates& candidates);
-nlohmann::json evaluation_json(const CoverageEvaluation& e);
-/// The set cover's result: count, coverage, stop, proved lower bound and its source, caps.
-nlohmann::json cover_json(const SetCoverResult& c);
-/// Why the tour search stopped (and whether the safety cap did it).
-nlohmann::json tour_stop_json(const TourResult& t);
 
 /// One benchmark cell: a model x method, averaged over runs.
 struct BenchCell {

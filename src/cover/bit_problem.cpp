@@ -4,6 +4,55 @@
 
 namespace sightline::detail {
 
+namespace {
+
+std::uint32_t count_new_portable(const std::uint64_t* bits, const std::uint64_t* covered,
+                                 std::size_t words) {
+  std::uint64_t n = 0;
+  for (std::size_t w = 0; w < words; ++w)
+    n += static_cast<std::uint64_t>(std::popcount(bits[w] & ~covered[w]));
+  return static_cast<std::uint32_t>(n);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same loop compiled for CPUs with a vector popcount (VPOPCNTQ) or the POPCNT instruction;
+// chosen at run time, so the binary stays portable. Every variant computes the same count.
+__attribute__((target("avx512f,avx512vpopcntdq"))) std::uint32_t count_new_avx512(
+    const std::uint64_t* bits, const std::uint64_t* covered, std::size_t words) {
+  std::uint64_t n = 0;
+  for (std::size_t w = 0; w < words; ++w)
+    n += static_cast<std::uint64_t>(__builtin_popcountll(bits[w] & ~covered[w]));
+  return static_cast<std::uint32_t>(n);
+}
+__attribute__((target("popcnt"))) std::uint32_t count_new_popcnt(const std::uint64_t* bits,
+                                                                 const std::uint64_t* covered,
+                                                                 std::size_t words) {
+  std::uint64_t n = 0;
+  for (std::size_t w = 0; w < words; ++w)
+    n += static_cast<std::uint64_t>(__builtin_popcountll(bits[w] & ~covered[w]));
+  return static_cast<std::uint32_t>(n);
+}
+#endif
+
+using CountFn = std::uint32_t (*)(const std::uint64_t*, const std::uint64_t*, std::size_t);
+
+CountFn pick_count_new() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512vpopcntdq")) return count_new_avx512;
+  if (__builtin_cpu_supports("popcnt")) return count_new_popcnt;
+#endif
+  return count_new_portable;
+}
+
+}  // namespace
+
+std::uint32_t count_new(const std::uint64_t* bits, const std::uint64_t* covered,
+                        std::size_t words) {
+  static const CountFn fn = pick_count_new();  // immutable after the first call
+  return fn(bits, covered, words);
+}
+
 BitProblem reduce(const VisibilityMatrix& a, std::size_t required, std::size_t& dominated) {
   BitProblem p;
   p.required = required;

@@ -14,6 +14,10 @@
 
 namespace sightline::detail {
 
+/// Number of bits set in `bits` and not in `covered` (the words of two bitsets). The hot loop of
+/// the set cover; built for the CPU at run time (vector popcount where the CPU has it).
+std::uint32_t count_new(const std::uint64_t* bits, const std::uint64_t* covered, std::size_t words);
+
 /// The reduced problem: coverable points as bit positions, undominated columns as bitsets, in
 /// order of decreasing size (ties: lowest column of A).
 struct BitProblem {
@@ -25,10 +29,7 @@ struct BitProblem {
 
   [[nodiscard]] const std::uint64_t* column(std::size_t c) const { return bits.data() + c * words; }
   [[nodiscard]] std::uint32_t gain(std::size_t c, const std::uint64_t* covered) const {
-    const std::uint64_t* b = column(c);
-    std::uint32_t n = 0;
-    for (std::size_t w = 0; w < words; ++w) n += std::popcount(b[w] & ~covered[w]);
-    return n;
+    return count_new(column(c), covered, words);
   }
 };
 

@@ -61,6 +61,7 @@ struct SharedState {
   std::atomic<std::uint64_t> nodes{0};
   Clock::time_point deadline;
   bool has_deadline = false;
+  const CancelToken* cancel = nullptr;
 };
 
 // Depth-first search inside one root branch; one per task (owns its buffers).
@@ -136,6 +137,7 @@ class Searcher {
     }
     if ((++nodes_ & 1023) == 0) {
       if (shared_.has_deadline && Clock::now() > shared_.deadline) shared_.timed_out = true;
+      if (is_cancelled(shared_.cancel)) shared_.timed_out = true;
     }
     if (shared_.timed_out.load(std::memory_order_relaxed)) {
       why = Outcome::kTimedOut;
@@ -264,6 +266,7 @@ BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, const Bit
   r.views = std::move(incumbent);
   r.reduced_columns = p.original.size();
   SharedState shared;
+  shared.cancel = options.cancel;
   if (options.time_limit > 0) {
     shared.has_deadline = true;
     shared.deadline = start + std::chrono::duration_cast<Clock::duration>(

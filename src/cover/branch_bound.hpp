@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
 #include "sightline/visibility/visibility_matrix.hpp"
 
 namespace sightline::detail {
@@ -16,6 +17,7 @@ struct BranchAndBoundOptions {
   std::uint64_t node_limit = 0;
   bool maximize_coverage = false;
   int threads = 0;
+  const CancelToken* cancel = nullptr;  // stops the search like the time limit (caller throws)
 };
 
 struct BranchAndBoundResult {

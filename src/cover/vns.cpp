@@ -187,7 +187,7 @@ InstanceResult run_instance(const BitProblem& p, Goal goal, const Solution& star
     out.best = start;
   }
   const std::size_t count = out.best.views.size();
-  RoundBudget budget(max_no_improve, o.max_iterations, cap);
+  RoundBudget budget(max_no_improve, o.max_iterations, cap, o.cancel);
   std::size_t g = static_cast<std::size_t>(o.discard);
   const auto gmax = static_cast<std::size_t>(std::max(o.discard, o.max_discard));
   Solution cand;
@@ -262,6 +262,7 @@ Runs run_instances(const BitProblem& p, Goal goal, const Solution& start, std::s
   }
   out.instance = static_cast<int>(bi);
   out.best = std::move(runs[bi]);
+  throw_if_cancelled(o.cancel);
   return out;
 }
 
@@ -414,8 +415,10 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
     bo.node_limit = options.bound_nodes == 0 ? 1 : options.bound_nodes;  // 1: no real search
     bo.threads = options.threads;
     bo.time_limit = cap.active() ? std::max(cap.remaining(), 1e-3) : 0.0;
+    bo.cancel = options.cancel;
     const detail::BranchAndBoundResult bb =
         detail::branch_and_bound_cover(a, p, greedy.views, bo);
+    throw_if_cancelled(options.cancel);
     result.lower_bound = bb.lower_bound;
     result.bound =
         bb.lower_bound > bb.trivial_bound ? CoverBound::kBranchAndBound : CoverBound::kTrivial;

@@ -303,6 +303,49 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
   return out;
 }
 
+namespace {
+
+// The checks, cleaning and scaling shared by files and in-memory meshes (throws Error without the
+// file name; the callers add it).
+void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResult& result) {
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (!mesh.vertices[v].allFinite()) {
+        throw Error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
+                    std::to_string(mesh.vertices[v].x()) + ", " +
+                    std::to_string(mesh.vertices[v].y()) + ", " +
+                    std::to_string(mesh.vertices[v].z()) + ")");
+      }
+    }
+    if (mesh.triangles.empty()) throw Error("no triangles (the file has no faces)");
+    if (mesh.vertices.size() > std::numeric_limits<std::uint32_t>::max()) {
+      throw Error("too many vertices (" + std::to_string(mesh.vertices.size()) + ")");
+    }
+
+    // Clean in file units (exact merging is not disturbed by rounding in the scaling).
+    MeshStatistics& stats = result.stats;
+    result.mesh = clean_mesh(mesh, options.orient, stats);
+    if (result.mesh.triangles.empty()) {
+      throw Error("no triangles left after dropping " + std::to_string(stats.degenerate_dropped) +
+                  " degenerate and " + std::to_string(stats.duplicates_dropped) +
+                  " duplicate triangles");
+    }
+    double scale = options.units == InputUnits::kMillimetre ? 1e-3 : 1.0;
+    Vec3 offset = Vec3::Zero();
+    if (options.fit_length > 0.0) {
+      const BoundingBox b = result.mesh.bounds();
+      const double longest = b.size().maxCoeff();
+      if (!(longest > 0.0)) throw Error("cannot fit: the mesh has zero extent");
+      scale = options.fit_length / longest;
+      offset = -scale * b.center();
+    }
+    for (Vec3& p : result.mesh.vertices) p = scale * p + offset;
+    stats.scale_applied = scale;
+    stats.area = result.mesh.area();
+    stats.bounds = result.mesh.bounds();
+}
+
+}  // namespace
+
 MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options) {
   namespace fs = std::filesystem;
   const std::string name = path.string();
@@ -345,48 +388,39 @@ MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOption
     stats.reader =
         (ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off") ? "sightline" : "assimp";
 
-    for (std::size_t v = 0; v < raw.vertices.size(); ++v) {
-      if (!raw.vertices[v].allFinite()) {
-        throw Error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
-                    std::to_string(raw.vertices[v].x()) + ", " +
-                    std::to_string(raw.vertices[v].y()) + ", " +
-                    std::to_string(raw.vertices[v].z()) + ")");
-      }
-    }
-    if (raw.triangles.empty()) throw Error("no triangles (the file has no faces)");
-    if (raw.vertices.size() > std::numeric_limits<std::uint32_t>::max()) {
-      throw Error("too many vertices (" + std::to_string(raw.vertices.size()) + ")");
-    }
-
     TriangleMesh mesh;
     mesh.vertices = std::move(raw.vertices);
     mesh.triangles = std::move(raw.triangles);
-    // Clean in file units (exact merging is not disturbed by rounding in the scaling).
-    result.mesh = clean_mesh(mesh, options.orient, stats);
-    if (result.mesh.triangles.empty()) {
-      throw Error("no triangles left after dropping " + std::to_string(stats.degenerate_dropped) +
-                  " degenerate and " + std::to_string(stats.duplicates_dropped) +
-                  " duplicate triangles");
-    }
-    double scale = options.units == InputUnits::kMillimetre ? 1e-3 : 1.0;
-    Vec3 offset = Vec3::Zero();
-    if (options.fit_length > 0.0) {
-      const BoundingBox b = result.mesh.bounds();
-      const double longest = b.size().maxCoeff();
-      if (!(longest > 0.0)) throw Error("cannot fit: the mesh has zero extent");
-      scale = options.fit_length / longest;
-      offset = -scale * b.center();
-    }
-    for (Vec3& p : result.mesh.vertices) p = scale * p + offset;
-    stats.scale_applied = scale;
-    stats.area = result.mesh.area();
-    stats.bounds = result.mesh.bounds();
+    finish_mesh(std::move(mesh), options, result);
   } catch (const Error& e) {
     throw Error(with_file(name, e.what()));
   } catch (const std::bad_alloc&) {
     throw Error(with_file(name, "out of memory while reading"));
   } catch (const std::filesystem::filesystem_error& e) {
     throw Error(with_file(name, e.code().message()));
+  }
+  return result;
+}
+
+MeshLoadResult load_mesh(const TriangleMesh& mesh, const MeshLoadOptions& options,
+                         const std::string& name) {
+  if (const std::string problem = options.validate(); !problem.empty()) {
+    throw Error(with_file(name, "invalid load options: " + problem));
+  }
+  MeshLoadResult result;
+  result.stats.format = "memory";
+  result.stats.reader = "sightline";
+  try {
+    for (const auto& t : mesh.triangles)
+      for (std::uint32_t i : t)
+        if (i >= mesh.vertices.size())
+          throw Error("a triangle has vertex index " + std::to_string(i) + " but the mesh has " +
+                      std::to_string(mesh.vertices.size()) + " vertices");
+    finish_mesh(mesh, options, result);
+  } catch (const Error& e) {
+    throw Error(with_file(name, e.what()));
+  } catch (const std::bad_alloc&) {
+    throw Error(with_file(name, "out of memory"));
   }
   return result;
 }

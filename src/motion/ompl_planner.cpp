@@ -208,10 +208,12 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
   bool capped = false;
   const ob::PlannerTerminationCondition ptc([&] {
     if (++evaluations > options.max_iterations) return true;
+    if (is_cancelled(options.cancel)) return true;
     if (std::chrono::steady_clock::now() >= deadline) capped = true;
     return capped;
   });
   const ob::PlannerStatus status = setup.solve(ptc);
+  throw_if_cancelled(options.cancel);
   result.iterations = std::min(evaluations, options.max_iterations);
   result.time_capped = capped;
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !setup.haveExactSolutionPath()) {

@@ -38,6 +38,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   ReachabilityOptions ro = options.reach;
   ro.seed = options.seed;
   ro.threads = options.threads;
+  ro.cancel = options.cancel;
   const ReachabilityResult reach = reachable_configurations(world, candidates.views, ro);
   plan.reach_totals = reach.totals;
   for (std::size_t j = 0; j < reach.viewpoints.size(); ++j) {
@@ -58,6 +59,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   SetCoverOptions co = options.cover;
   co.seed = options.seed;
   co.threads = options.threads;
+  co.cancel = options.cancel;
   plan.cover = vns_set_cover(reachable, co);
   plan.cover_seconds = seconds_since(t0);
   if (!plan.cover.feasible()) {
@@ -84,6 +86,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   TourOptions to = options.tour;
   to.seed = options.seed;
   to.threads = options.threads;
+  to.cancel = options.cancel;
   plan.tour = vns_tour(problem, to);
   plan.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t t : plan.tour.tour.order) {
@@ -120,6 +123,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     leg.to_view = stop_views[k + 1];
     motion::PathPlannerOptions po = options.paths;
     po.seed = derive_seed(options.seed, 100 + k);
+    po.cancel = options.cancel;
+    throw_if_cancelled(options.cancel);
     leg.path = motion::plan_joint_path(space, validity, *stops[k], *stops[k + 1], po);
     if (leg.path.solved) {
       const auto check = motion::validate_path(space, validity, leg.path.waypoints, po.resolution);

@@ -72,11 +72,13 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
   SimulationOptions sim_options;
   sim_options.spec = options.spec;
   sim_options.threads = options.threads;
+  sim_options.cancel = options.cancel;
 
   if (options.method == ViewMethod::kSparse) {
     SparseSamplingOptions so = options.sparse;
     so.sparse.seed = options.seed;
     so.threads = options.threads;
+    so.cancel = options.cancel;
     SparseSamplingResult r = sparse_iterative_sampling(scene, scanner, options.spec, so);
     plan.candidates = std::move(r.candidates);
     plan.sparse_stats = r.sparse;
@@ -88,6 +90,7 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
       RefinementOptions ro = options.refinement;
       ro.threads = options.threads;
       ro.seed = options.seed;
+      ro.cancel = options.cancel;
       plan.refinement_stats = refine_greedy(scene, scanner, options.spec, plan.candidates, ro);
       plan.rays_cast += plan.refinement_stats.rays_cast;
       plan.timings.refinement = plan.refinement_stats.seconds;

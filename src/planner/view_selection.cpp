@@ -25,6 +25,7 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
   SetCoverOptions co = options.cover;
   co.seed = options.seed;
   co.threads = options.threads;
+  co.cancel = options.cancel;
   out.cover = vns_set_cover(candidates.visibility, co);
   if (!out.cover.feasible()) {
     throw Error(fmt::format(
@@ -60,6 +61,7 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
   TourOptions to = options.tour;
   to.seed = options.seed;
   to.threads = options.threads;
+  to.cancel = options.cancel;
   out.tour = vns_tour(problem, to);
   out.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t i : out.tour.tour.order) out.ordered.push_back(out.cover.views[i]);

@@ -239,10 +239,12 @@ ReachabilityResult reachable_configurations(const CollisionWorld& world,
       [&](std::size_t begin, std::size_t end) {
         CollisionChecker checker = world.checker();
         for (std::size_t i = begin; i < end; ++i) {
+          if (is_cancelled(options.cancel)) return;
           solver.solve(part_T_scanner[i], i, checker, result.viewpoints[i]);
         }
       },
       4);
+  throw_if_cancelled(options.cancel);
   for (const ViewpointReach& v : result.viewpoints) {
     add(result.totals, v.stats);
     result.reachable += v.reachable() ? 1 : 0;

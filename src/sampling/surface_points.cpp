@@ -293,6 +293,7 @@ SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& o
   out.positions.reserve(std::min<std::size_t>(result.target_count, 1u << 20));
 
   for (std::size_t first = 0; first < num_chunks; first += kChunksPerBatch) {
+    throw_if_cancelled(options.cancel);
     const std::size_t batch = std::min(kChunksPerBatch, num_chunks - first);
     parallel_for(batch, options.threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {

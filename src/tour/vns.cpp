@@ -361,7 +361,7 @@ class Search {
         std::min(len - 1, o_.max_gap == 0 ? len - 1 : static_cast<std::size_t>(o_.max_gap));
     const std::size_t gmin = std::min(gmax, static_cast<std::size_t>(o_.gap));
     std::size_t g = gmin;
-    RoundBudget budget(o_.max_no_improve, o_.max_iterations, cap);
+    RoundBudget budget(o_.max_no_improve, o_.max_iterations, cap, o_.cancel);
     while (true) {
       if (const BudgetStop why = budget.check(); why != BudgetStop::kNone) {
         out.stop = why == BudgetStop::kIterationLimit ? TourStop::kIterationLimit
@@ -469,6 +469,7 @@ TourResult vns_tour(const TourProblem& problem, const TourOptions& options) {
       runs[i] = search.run(derive_seed(options.seed, i), cap);
     }
   });
+  throw_if_cancelled(options.cancel);
   std::size_t best = 0;
   for (std::size_t i = 1; i < runs.size(); ++i)
     if (runs[i].best.cost < runs[best].best.cost) best = i;

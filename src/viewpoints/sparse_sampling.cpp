@@ -49,9 +49,11 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;
+  sim_options.cancel = options.cancel;
 
   st.stop = SamplingStopReason::kIterationLimit;
   for (int iter = 0; iter < options.max_iterations; ++iter) {
+    throw_if_cancelled(options.cancel);
     auto ts = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < m_sp; ++i) uncov[i] = std::max(0.0, 1.0 - cov[i] / options.min_cov);
     // Greedy parallel selection: the best remaining column of each position block.
@@ -161,6 +163,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;
+  sim_options.cancel = options.cancel;
   // Perturbations are scored against the still-uncovered scored points only (their gain is all a
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
   SimulationOptions masked = sim_options;
@@ -212,6 +215,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   };
 
   for (int step = 0; step < options.steps; ++step) {
+    throw_if_cancelled(options.cancel);
     const VisibilityMatrix& a = candidates.visibility;
     // The `starts` best columns by new coverage (ties: lowest index) start the climbs.
     std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)

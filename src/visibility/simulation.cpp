@@ -581,9 +581,13 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
       views.size(), options.threads,
       [&](std::size_t begin, std::size_t end) {
         Buffers& buf = buffers.local();
-        for (std::size_t j = begin; j < end; ++j) sim.run(views[j], buf, columns[j], stats[j]);
+        for (std::size_t j = begin; j < end; ++j) {
+          if (is_cancelled(options.cancel)) return;
+          sim.run(views[j], buf, columns[j], stats[j]);
+        }
       },
       1);
+  throw_if_cancelled(options.cancel);
 
   SimulationResult result;
   result.visibility = VisibilityMatrix(m);

@@ -163,7 +163,7 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   // An impossible spec: finer than the sensor resolves: error, no file.
   const CliRun bad = run("plan " + p("cup.ply") + " --delta 0.01mm -o " + p("none.json"));
   EXPECT_NE(bad.code, 0);
-  EXPECT_NE(bad.err.find("no plan"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--delta 0.01 mm is finer than the 0.08 mm"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(p("none.json")));
   // A part smaller than delta_max (the cup fitted to 0.5 mm, 1 mm spacing): no surface to
   // measure at that spacing; one line naming the file and the reason, no file.

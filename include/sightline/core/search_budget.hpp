@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <string>
 
+#include "sightline/core/cancel.hpp"
+
 namespace sightline {
 
 /// Why one search instance stopped its rounds.
@@ -17,6 +19,7 @@ enum class BudgetStop {
   kNoImprovement,   ///< max_no_improve rounds in a row without improvement
   kIterationLimit,  ///< max_iterations rounds
   kTimeLimit,       ///< the wall-clock cap (machine-dependent)
+  kCancelled,       ///< the caller's token was cancelled
 };
 
 /// A point in wall-clock time shared by the instances of one call; `seconds` <= 0: never expires.
@@ -48,13 +51,18 @@ class Deadline {
 /// are disabled.
 class RoundBudget {
  public:
-  RoundBudget(std::size_t max_no_improve, std::size_t max_iterations, const Deadline& cap)
-      : max_no_improve_(max_no_improve), max_iterations_(max_iterations), cap_(cap) {}
+  RoundBudget(std::size_t max_no_improve, std::size_t max_iterations, const Deadline& cap,
+              const CancelToken* cancel = nullptr)
+      : max_no_improve_(max_no_improve),
+        max_iterations_(max_iterations),
+        cap_(cap),
+        cancel_(cancel) {}
 
   /// Checked before each round: the reason to stop, or kNone to run one more round.
   [[nodiscard]] BudgetStop check() const {
     if (max_iterations_ != 0 && rounds_ >= max_iterations_) return BudgetStop::kIterationLimit;
     if (max_no_improve_ != 0 && no_improve_ >= max_no_improve_) return BudgetStop::kNoImprovement;
+    if (is_cancelled(cancel_)) return BudgetStop::kCancelled;
     if (cap_.expired()) return BudgetStop::kTimeLimit;
     return BudgetStop::kNone;
   }
@@ -69,6 +77,7 @@ class RoundBudget {
  private:
   std::size_t max_no_improve_, max_iterations_;
   const Deadline& cap_;
+  const CancelToken* cancel_;
   std::size_t rounds_ = 0, no_improve_ = 0;
 };
 

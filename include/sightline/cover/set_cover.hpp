@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
 #include "sightline/visibility/visibility_matrix.hpp"
 
 namespace sightline {
@@ -62,7 +63,7 @@ struct SetCoverOptions {
                              ///< none. Hitting it makes the result machine-dependent (reported)
   /// Lower bound: search nodes per decision of the budgeted branch and bound that tries to
   /// refute one view fewer than the incumbent (0 = only the trivial bound). Deterministic.
-  std::uint64_t bound_nodes = 5000;
+  std::uint64_t bound_nodes = 200000;
   /// At the final count, search for more points: the VNS at a fixed count for coverage_rounds
   /// non-improving rounds per instance (0 = skipped), then best-improvement swaps.
   bool polish = true;
@@ -75,6 +76,7 @@ struct SetCoverOptions {
   int instances = 4;    ///< independent runs with seeds derive_seed(seed, i); best kept
   std::uint64_t seed = 0;
   int threads = 0;  ///< threads for the instances (0 = all); never changes the result
+  const CancelToken* cancel = nullptr;  ///< polled every round (throws Cancelled)
 
   /// Empty if the options are usable, otherwise the problem in words.
   [[nodiscard]] std::string validate() const;

@@ -53,6 +53,11 @@ struct MeshLoadResult {
 /// against the file size before anything is allocated.
 MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 
+/// The same checks, cleaning, scaling and statistics for a mesh in memory (stats.format
+/// "memory"); `name` stands for the file in messages ("NAME: problem").
+MeshLoadResult load_mesh(const TriangleMesh& mesh, const MeshLoadOptions& options,
+                         const std::string& name);
+
 /// Cleaning on an in-memory mesh (what load_mesh does after reading): merges exactly coincident
 /// vertices (the lowest index represents them), drops degenerate triangles (repeated index after
 /// merging, or |cross| <= 1e-14 * longest edge^2), duplicate triangles (the same vertex set as an

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
+
 namespace sightline::motion {
 
 /// The box of joint values the planner may use, and each axis' maximum speed.
@@ -47,6 +49,7 @@ struct PathPlannerOptions {
   bool simplify = true;  // shortcut the RRT-Connect path (OMPL's PathSimplifier, seeded per call)
   std::size_t simplify_rounds = 5;  // rounds of vertex reduction, collapse and shortcuts, >= 1
   std::uint64_t seed = 1;  // seeds the sampler, RRT-Connect and the simplifier of this call only
+  const CancelToken* cancel = nullptr;  // polled every iteration (throws Cancelled)
 
   /// The problem in words, empty if fine.
   [[nodiscard]] std::string validate() const;

@@ -25,6 +25,7 @@ struct CellPlanOptions {
   motion::TimingOptions timing;      ///< 1 s capture per view
   std::uint64_t seed = 1;
   int threads = 0;
+  const CancelToken* cancel = nullptr;  ///< passed to every stage (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
 

@@ -28,6 +28,7 @@ struct ViewPlannerOptions {
   int evaluation_views = 20;     ///< length of the greedy coverage curve
   std::uint64_t seed = 1;        ///< overrides the seeds of the sub-options
   int threads = 0;               ///< 0 = all; the result does not depend on it
+  const CancelToken* cancel = nullptr;  ///< polled throughout (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
 

@@ -28,6 +28,7 @@ struct ViewSelectionOptions {
   bool home_given = false;  ///< false: 1 m above the part's centre, looking down
   std::uint64_t seed = 1;
   int threads = 0;
+  const CancelToken* cancel = nullptr;  ///< passed to the set cover and the tour
   [[nodiscard]] std::string validate() const;
 };
 

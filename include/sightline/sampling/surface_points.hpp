@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
 #include "sightline/mesh/mesh.hpp"
 
 namespace sightline {
@@ -24,6 +25,7 @@ struct SamplingOptions {
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all hardware threads; the result does not depend on it
   std::size_t max_points = 50'000'000;  ///< guard against absurd requests (area / delta^2)
+  const CancelToken* cancel = nullptr;   ///< polled between sample batches (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
 

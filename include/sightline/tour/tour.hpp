@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
+
 namespace sightline {
 
 /// Time (s) to move between two configurations. Must be non-negative, pure and thread-safe.
@@ -111,6 +113,7 @@ struct TourOptions {
                                         ///< layered shortest path (exact for its order)
   std::uint64_t seed = 0;
   int threads = 0;  ///< threads for the instances (0 = all); never changes the result
+  const CancelToken* cancel = nullptr;  ///< polled every round (throws Cancelled)
 
   [[nodiscard]] std::string validate() const;
 };

@@ -21,6 +21,7 @@ struct SparseSamplingOptions {
   double min_cov = 15;             ///< covers a point of P_sp needs before it stops counting
   int max_iterations = 10000;      ///< safety bound on the selection loop
   int threads = 0;                 ///< 0 = all; the result does not depend on it
+  const CancelToken* cancel = nullptr;  ///< polled every iteration and simulated view
   [[nodiscard]] std::string validate() const;
 };
 
@@ -71,6 +72,7 @@ struct RefinementOptions {
   int race_rounds = 2;
   std::uint64_t seed = 1;
   int threads = 0;
+  const CancelToken* cancel = nullptr;  ///< polled every step and simulated view
   [[nodiscard]] std::string validate() const;
 };
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
 #include "sightline/raycast/ray_caster.hpp"
 #include "sightline/sampling/surface_points.hpp"
 #include "sightline/sensor/scanner.hpp"
@@ -19,6 +20,7 @@ struct SimulationOptions {
   /// Optional: only points i with point_mask[i] != 0 are simulated (the others are never in a
   /// column and cast no ray); empty = all points. Size must equal the number of points.
   std::span<const std::uint8_t> point_mask;
+  const CancelToken* cancel = nullptr;  ///< polled between views (throws Cancelled)
   [[nodiscard]] std::string validate() const { return spec.validate(); }
 };
 

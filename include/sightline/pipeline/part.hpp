@@ -1,0 +1,88 @@
+// A prepared part: the mesh (read, cleaned, scaled), its surface points with normals, the sensor
+// and the measurement spec, the ray caster and the simulation scene, with their lifetimes tied
+// inside one value. Every front end (the command line, the benchmarks, Python, the batch runner)
+// prepares a part here and plans it with plan_part (plan.hpp). Design: docs/architecture.md.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "sightline/core/cancel.hpp"
+#include "sightline/mesh/mesh_io.hpp"
+#include "sightline/sampling/surface_points.hpp"
+#include "sightline/sensor/scanner.hpp"
+#include "sightline/visibility/simulation.hpp"
+
+namespace sightline {
+
+/// Progress and cancellation of a long call. The library never prints: it hands one-line progress
+/// messages to `progress` (called on the calling thread, may be empty) and polls `cancel`, throwing
+/// Cancelled within about a second of cancel() (a dense simulation batch is the longest step).
+struct RunControl {
+  std::function<void(const std::string& message)> progress;
+  const CancelToken* cancel = nullptr;
+
+  void say(const std::string& message) const {
+    if (progress) progress(message);
+  }
+};
+
+/// How a part is prepared. Units: SI. Each setting is named in messages as the command line
+/// spells it.
+struct PartSettings {
+  InputUnits units = InputUnits::kMillimetre;  ///< --units: of the mesh file's coordinates
+  double fit_length = 0.0;  ///< --fit, m: > 0 scales so the longest bounding-box side is this,
+                            ///< centred at the origin (the benchmark convention); 0 keeps the size
+  bool orient = false;      ///< --orient: repair inconsistent triangle winding
+  std::string sensor = "gocator3520";  ///< --sensor: a preset name or a sensor YAML file
+  double delta_max = 1e-3;             ///< --delta, m: the largest allowed point spacing
+  double theta_max = 1.2217304763960306;  ///< --theta-max, rad (70 deg): largest incidence angle
+  double oversampling = 10;  ///< Monte Carlo samples per target point of the Poisson-disk pass
+  std::uint64_t seed = 1;    ///< --seed of the surface sampling
+  int threads = 0;           ///< --threads (0 = all); never changes the result
+
+  /// Empty if usable, else the problem naming the setting (e.g. "--delta must be > 0, got -1 mm").
+  [[nodiscard]] std::string validate() const;
+};
+
+class Part {
+ public:
+  /// Reads the mesh file, cleans and scales it, loads the sensor, checks the spec against it,
+  /// samples the surface and builds the ray caster and the scene. Throws Error "FILE: problem"
+  /// (or Cancelled). The sensor is loaded first, so a bad sensor fails before any work.
+  static Part load(const std::filesystem::path& mesh, const PartSettings& settings,
+                   const RunControl& control = {});
+  /// The same from an in-memory mesh (cleaned as a file would be; `settings.units` and
+  /// `fit_length` apply); `name` stands for the file in messages and in the plan document.
+  static Part from_mesh(const TriangleMesh& mesh, const PartSettings& settings,
+                        const std::string& name = "mesh", const RunControl& control = {});
+
+  Part(Part&&) noexcept;
+  Part& operator=(Part&&) noexcept;
+  ~Part();
+
+  [[nodiscard]] const std::string& name() const;  ///< the mesh path, or the given name
+  [[nodiscard]] const TriangleMesh& mesh() const;
+  [[nodiscard]] const MeshStatistics& mesh_stats() const;
+  [[nodiscard]] const SurfacePoints& points() const;
+  [[nodiscard]] const SamplingResult& sampling() const;  ///< statistics (its points are moved out)
+  [[nodiscard]] const ScannerModel& scanner() const;
+  [[nodiscard]] const MeasurementSpec& spec() const;
+  [[nodiscard]] const SimulationScene& scene() const;
+  [[nodiscard]] const PartSettings& settings() const;
+
+  /// Dense simulation of the given scanner poses (T_part_scanner) against the part's points.
+  [[nodiscard]] SimulationResult simulate(std::span<const Pose> views, int threads = 0) const;
+
+  struct Impl;
+
+ private:
+  explicit Part(std::unique_ptr<Impl> impl);
+  static Part finish(std::unique_ptr<Impl> impl, const RunControl& control);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sightline

@@ -1,0 +1,98 @@
+// Plan a prepared part, with or without a robot cell: the one entry point every front end calls.
+// Candidates (sparse planner or a baseline) -> dense simulation -> greedy evaluation; then either
+// the set cover and a task-space tour (no cell), or reachability, set cover, robot tour, joint
+// paths, cycle time and robot programs (cell). The plan document (docs/plan-format.md) is written
+// here too, so the command line and Python save the same file.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sightline/io/robot_programs.hpp"
+#include "sightline/pipeline/part.hpp"
+#include "sightline/planner/cell_plan.hpp"
+#include "sightline/planner/view_planner.hpp"
+#include "sightline/planner/view_selection.hpp"
+#include "sightline/robot/cell.hpp"
+
+namespace sightline {
+
+/// Everything `sightline plan` takes beyond the part, in SI units, with the command line's
+/// defaults. Messages name each setting as the command line spells it.
+struct PlanSettings {
+  ViewMethod method = ViewMethod::kSparse;  ///< --method
+  double kappa = 0;      ///< --kappa, fraction of sparse points; 0 = 0.25, or 0.2 with a cell
+  double min_cov = 0;    ///< --min-cov, covers per sparse point; 0 = 15, or 35 with a cell
+  double delta_d = 0;    ///< --delta-d, m: spatial bin size; 0 = eq. (3)
+  double delta_beta = 0;  ///< --delta-beta, rad: orientation bin size; 0 = min FOV / 4
+  int refine_steps = RefinementOptions{}.steps;         ///< --refine (0 = the paper's method)
+  int refine_starts = RefinementOptions{}.starts;       ///< --refine-starts
+  int race_rounds = RefinementOptions{}.race_rounds;    ///< --race-rounds
+  int climb_rounds = RefinementOptions{}.climb_rounds;  ///< --climb
+  double depth_shift = 0.06;   ///< --depth-shift, m
+  double refine_shift = 0.08;  ///< --refine-shift, m
+  double refine_tilt = 0.2617993877991494;  ///< --refine-tilt, rad (15 deg)
+  int evaluation_views = 20;                ///< --eval-views
+  double coverage = 0.9;  ///< --coverage, eta_vis; 0 = no selection (evaluation only, no cell)
+  std::size_t scp_rounds = SetCoverOptions{}.max_no_improve;  ///< --scp-rounds
+  std::uint64_t bound_nodes = SetCoverOptions{}.bound_nodes;  ///< --bound-nodes
+  double scp_time = 10.0;  ///< --scp-time, s: safety cap of the set cover
+  std::size_t tour_rounds = TourOptions{}.max_no_improve;  ///< --tour-rounds
+  double tour_time = 10.0;   ///< --tour-time, s: safety cap of the tour search
+  bool certify = false;      ///< --certify: also solve the set cover exactly (no cell)
+  double certify_time = 60;  ///< --certify-time, s
+  ExactCoverMethod certify_method = ExactCoverMethod::kBranchAndBound;  ///< --certify-method
+  std::string cell;  ///< --cell: "" = none; a bundled name (abb-dual, ...) or a cell YAML file
+  std::filesystem::path data_dir;  ///< where bundled cells live; "" = $SIGHTLINE_DATA_DIR, else
+                                   ///< the source tree's data/ folder
+  double capture_time = 1.0;  ///< --capture-time, s per capture (cycle time)
+  std::size_t path_iterations = motion::PathPlannerOptions{}.max_iterations;  ///< --path-iterations
+  double path_time = 5.0;  ///< --path-time, s: safety cap of each RRT-Connect leg
+  std::uint64_t seed = 1;  ///< --seed of every randomized step
+  int threads = 0;         ///< --threads (0 = all); never changes the result
+
+  /// Empty if usable, else the problem naming the setting. Checked by plan_part before any work;
+  /// front ends call it before preparing the part.
+  [[nodiscard]] std::string validate() const;
+};
+
+struct PartPlan {
+  PlanSettings settings;
+  ViewPlannerOptions planner_options;      ///< as derived from the settings
+  ViewPlan views;                          ///< candidates, A_vis, greedy evaluation
+  std::optional<ViewSelection> selection;  ///< no cell, coverage > 0
+  std::optional<Cell> cell;                ///< with a cell
+  std::optional<CellPlan> cell_plan;       ///< with a cell
+  std::vector<io::RobotProgram> programs;  ///< with a cell: scanner arm first (T_ROB1)
+  double seconds = 0;                      ///< wall time of plan_part
+};
+
+/// Plans the part. Throws Error with the reason ("no plan: ...", naming the part) or Cancelled.
+[[nodiscard]] PartPlan plan_part(const Part& part, const PlanSettings& settings,
+                                 const RunControl& control = {});
+
+/// The robot programs of a cell plan: one per robot, the scanner arm first, each leg's waypoints
+/// with the capture at its end (except the last leg home) and times from the cycle-time model.
+[[nodiscard]] std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& plan);
+
+/// The plan document (docs/plan-format.md) as JSON text; `program_files` are listed under
+/// cell.programs.
+[[nodiscard]] std::string plan_document(const Part& part, const PartPlan& plan,
+                                        const std::vector<std::string>& program_files = {});
+
+/// The mesh statistics as the plan document reports them (input.mesh_stats), as JSON text.
+[[nodiscard]] std::string mesh_statistics_document(const MeshStatistics& stats);
+
+/// Writes the robot programs (with a cell, when every leg is valid) beside `plan_json` and then
+/// the plan document, each atomically; returns the program files. Throws Error naming the file
+/// when its folder does not exist or cannot be written.
+std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,
+                                    const PartPlan& plan);
+
+/// Where bundled cells and robots live: settings.data_dir, else $SIGHTLINE_DATA_DIR, else the
+/// source tree's data/ folder.
+[[nodiscard]] std::filesystem::path data_directory(const std::filesystem::path& given = {});
+
+}  // namespace sightline

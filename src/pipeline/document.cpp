@@ -1,0 +1,294 @@
+// The plan document (docs/plan-format.md), written by the library so every front end saves the
+// same file. nlohmann-json stays inside this translation unit.
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "sightline/core/units.hpp"
+#include "sightline/io/atomic_file.hpp"
+#include "sightline/pipeline/plan.hpp"
+
+namespace sightline {
+
+using json = nlohmann::json;
+
+namespace {
+
+json pose_json(const Pose& p) {
+  const Quat& q = p.orientation;
+  return json{{"position", {p.position.x(), p.position.y(), p.position.z()}},
+              {"orientation", {q.x(), q.y(), q.z(), q.w()}}};
+}
+
+json mesh_stats_json(const MeshStatistics& s) {
+  return json{{"vertices", s.vertices},
+              {"triangles", s.triangles},
+              {"input_triangles", s.input_triangles},
+              {"degenerate_dropped", s.degenerate_dropped},
+              {"duplicates_dropped", s.duplicates_dropped},
+              {"boundary_edges", s.boundary_edges},
+              {"non_manifold_edges", s.non_manifold_edges},
+              {"components", s.components},
+              {"inconsistent_edges", s.inconsistent_edges},
+              {"flipped_triangles", s.flipped_triangles},
+              {"area_m2", s.area},
+              {"bbox_min_m", {s.bounds.min.x(), s.bounds.min.y(), s.bounds.min.z()}},
+              {"bbox_max_m", {s.bounds.max.x(), s.bounds.max.y(), s.bounds.max.z()}},
+              {"scale_applied", s.scale_applied},
+              {"format", s.format},
+              {"reader", s.reader}};
+}
+
+json evaluation_json(const CoverageEvaluation& e) {
+  return json{
+      {"coverage_curve", e.curve}, {"c2", e.c2}, {"c4", e.c4}, {"c6", e.c6}, {"auc", e.auc}};
+}
+
+json cover_json(const SetCoverResult& c) {
+  return json{{"count", c.views.size()},
+              {"coverage", c.coverage},
+              {"stop", to_string(c.stop)},
+              {"optimal", c.optimal()},
+              {"lower_bound", c.lower_bound},
+              {"bound", to_string(c.bound)},
+              {"bound_nodes", c.bound_nodes},
+              {"bound_exhausted", c.bound_exhausted},
+              {"greedy_count", c.greedy_views},
+              {"vns_ran", c.vns_ran},
+              {"iterations", c.iterations},
+              {"total_iterations", c.total_iterations},
+              {"polish_swaps", c.polish_swaps},
+              {"time_capped", c.time_capped},
+              {"search_seconds", c.seconds}};
+}
+
+json tour_stop_json(const TourResult& t) {
+  return json{{"stop", to_string(t.stop)},
+              {"iterations", t.iterations},
+              {"time_capped", t.time_capped()},
+              {"search_seconds", t.seconds}};
+}
+
+json views_json(const PartPlan& plan) {
+  const ViewPlan& vp = plan.views;
+  const ViewPlannerOptions& o = plan.planner_options;
+  json doc;
+  doc["parameters"] = {{"method", to_string(o.method)},
+                       {"delta_max_m", o.spec.delta_max},
+                       {"theta_max_deg", rad2deg(o.spec.theta_max)},
+                       {"seed", o.seed},
+                       {"threads", o.threads},
+                       {"kappa", o.sparse.sparse.kappa},
+                       {"min_cov", o.sparse.min_cov},
+                       {"delta_d_m", vp.sparse_stats.delta_d},
+                       {"delta_beta_deg", rad2deg(vp.sparse_stats.delta_beta)},
+                       {"refine_steps", o.method == ViewMethod::kSparse ? o.refinement.steps : 0},
+                       {"climb_rounds", o.refinement.climb_rounds},
+                       {"climb_shrinks", o.refinement.climb_shrinks},
+                       {"refine_starts", o.refinement.starts},
+                       {"race_rounds", o.refinement.race_rounds},
+                       {"evaluation_views", o.evaluation_views}};
+  json vps = json::array();
+  const VisibilityMatrix& a = vp.candidates.visibility;
+  for (std::size_t j = 0; j < vp.candidates.views.size(); ++j) {
+    json v = pose_json(vp.candidates.views[j]);
+    v["index"] = j;
+    v["visible"] = a.column(j).size();
+    vps.push_back(std::move(v));
+  }
+  doc["viewpoints"] = std::move(vps);
+  doc["greedy"] = {
+      {"sequence", vp.greedy.views}, {"gains", vp.greedy.gains}, {"coverage", vp.greedy.curve}};
+  doc["evaluation"] = evaluation_json(vp.evaluation);
+  json stats = {{"viewpoints_simulated", vp.candidates.views.size()},
+                {"rays_cast", vp.rays_cast},
+                {"union_coverage", a.total_coverage()}};
+  if (o.method == ViewMethod::kSparse) {
+    const auto& s = vp.sparse_stats;
+    stats["sparse"] = {{"sparse_points", s.sparse_points},   {"axes_sampled", s.axes_sampled},
+                       {"axes_kept", s.axes_kept},           {"position_bins", s.position_bins},
+                       {"centroids", s.centroids},           {"binned_nnz", s.binned_nnz},
+                       {"extrapolated_nnz", s.extrapolated_nnz}};
+    const auto& it = vp.sampling_stats;
+    stats["selection"] = {
+        {"iterations", it.iterations},
+        {"views_simulated", it.views_simulated},
+        {"stop",
+         it.stop == SamplingStopReason::kNothingPicked ? "nothing picked" : "iteration limit"}};
+    const auto& r = vp.refinement_stats;
+    stats["refinement"] = {{"steps", r.steps},
+                           {"views_simulated", r.views_simulated},
+                           {"views_bounded", r.views_bounded},
+                           {"improved", r.improved}};
+  } else {
+    stats["baseline"] = {{"requested_views", vp.baseline_requested},
+                         {"decimated_faces", vp.decimated_faces}};
+  }
+  doc["statistics"] = std::move(stats);
+  doc["timings"] = {{"candidates", vp.timings.candidates},
+                    {"simulation", vp.timings.simulation},
+                    {"refinement", vp.timings.refinement},
+                    {"evaluation", vp.timings.evaluation},
+                    {"total", vp.timings.total}};
+  return doc;
+}
+
+json selection_json(const ViewSelection& s, const ViewCandidates& candidates) {
+  json views = json::array();
+  for (std::size_t j : s.ordered) {
+    json v = pose_json(candidates.views[j]);
+    v["viewpoint"] = j;
+    v["visible"] = candidates.visibility.column(j).size();
+    views.push_back(std::move(v));
+  }
+  json doc = cover_json(s.cover);
+  doc["views"] = std::move(views);
+  doc["target"] =
+      double(s.cover.required) / std::max<std::size_t>(1, candidates.visibility.num_points());
+  doc["best_achievable"] = s.cover.best_achievable;
+  doc["greedy_baseline"] = {{"count", s.greedy.views.size()},
+                            {"coverage", s.greedy.curve.empty() ? 0.0 : s.greedy.curve.back()}};
+  if (s.exact) {
+    doc["exact"] = {{"status", to_string(s.exact->status)}, {"count", s.exact->views.size()},
+                    {"lower_bound", s.exact->lower_bound},  {"coverage", s.exact->coverage},
+                    {"method", to_string(s.exact->method)}, {"seconds", s.exact->seconds}};
+    if (s.exact->method == ExactCoverMethod::kIntegerProgram) {
+      doc["exact"]["merged_rows"] = s.exact->merged_rows;
+    } else {
+      doc["exact"]["dominated_columns"] = s.exact->dominated_columns;
+      doc["exact"]["nodes"] = s.exact->nodes;
+    }
+  }
+  json tour = tour_stop_json(s.tour);
+  tour["cost_model"] = "task space: max(|dp| / linear_speed, angle / angular_speed)";
+  tour["home"] = pose_json(s.home);
+  tour["order"] = s.ordered;
+  tour["leg_seconds"] = s.tour.tour.leg_costs;
+  tour["seconds"] = s.tour.tour.cost;
+  tour["nearest_neighbour_seconds"] = s.nearest_neighbour.cost;
+  return json{{"selected", std::move(doc)}, {"tour", std::move(tour)}};
+}
+
+json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::string>& files) {
+  json legs = json::array();
+  bool paths_capped = false;
+  for (const auto& l : cp.legs) {
+    paths_capped = paths_capped || l.path.time_capped;
+    legs.push_back({{"from", l.from_view == SIZE_MAX ? json("home") : json(l.from_view)},
+                    {"to", l.to_view == SIZE_MAX ? json("home") : json(l.to_view)},
+                    {"solved", l.path.solved},
+                    {"valid", l.valid},
+                    {"straight_line", l.path.straight_line},
+                    {"iterations", l.path.iterations},
+                    {"time_capped", l.path.time_capped},
+                    {"waypoints", l.path.waypoints},
+                    {"problem", l.problem},
+                    {"planning_seconds", l.path.planning_seconds}});
+  }
+  json views = json::array();
+  for (std::size_t k = 0; k < cp.ordered_views.size(); ++k) {
+    views.push_back({{"viewpoint", cp.ordered_views[k]}, {"configuration", cp.configurations[k]}});
+  }
+  json selected = cover_json(cp.cover);
+  selected["views"] = std::move(views);
+  json tour = tour_stop_json(cp.tour);
+  tour["seconds"] = cp.tour.tour.cost;
+  tour["leg_seconds"] = cp.tour.tour.leg_costs;
+  tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
+  return json{{"name", cell.name},
+              {"axes", cell.axis_names()},
+              {"home", cell.home},
+              {"candidates", cp.candidates},
+              {"reachable", cp.reachable},
+              {"unreachable", cp.candidates - cp.reachable},
+              {"coverage_all_candidates", cp.coverage_all},
+              {"coverage_reachable", cp.coverage_reachable},
+              {"selected", std::move(selected)},
+              {"tour", std::move(tour)},
+              {"paths",
+               {{"legs", std::move(legs)}, {"failed", cp.failed_legs}, {"time_capped", paths_capped}}},
+              {"cycle_time",
+               {{"motion_seconds", cp.cycle.motion_seconds},
+                {"capture_seconds", cp.cycle.capture_seconds},
+                {"total_seconds", cp.cycle.total_seconds}}},
+              {"programs", files},
+              {"timings",
+               {{"reachability", cp.reach_seconds},
+                {"cover", cp.cover_seconds},
+                {"tour", cp.tour_seconds},
+                {"paths", cp.path_seconds}}}};
+}
+
+// Whether a safety cap stopped a search: then the plan depends on machine speed and load.
+json reproducibility_json(const PartPlan& plan) {
+  json capped = json::array();
+  if (plan.selection) {
+    if (plan.selection->cover.time_capped) capped.push_back("set cover");
+    if (plan.selection->tour.time_capped()) capped.push_back("tour");
+  }
+  if (plan.cell_plan) {
+    if (plan.cell_plan->cover.time_capped) capped.push_back("set cover");
+    if (plan.cell_plan->tour.time_capped()) capped.push_back("tour");
+    if (std::any_of(plan.cell_plan->legs.begin(), plan.cell_plan->legs.end(),
+                    [](const CellLeg& l) { return l.path.time_capped; }))
+      capped.push_back("paths");
+  }
+  const bool deterministic = capped.empty();
+  return json{{"deterministic", deterministic},
+              {"capped", std::move(capped)},
+              {"note", deterministic ? "every search stopped on its iteration budgets or a "
+                                       "proof: the same seed gives the same plan on any machine"
+                                     : "a wall-clock safety cap stopped a search: this plan "
+                                       "depends on machine speed and load"}};
+}
+
+}  // namespace
+
+std::string plan_document(const Part& part, const PartPlan& plan,
+                          const std::vector<std::string>& program_files) {
+  json doc;
+  doc["format"] = "sightline-plan";
+  doc["format_version"] = 1;
+  doc["sightline_version"] = SIGHTLINE_VERSION;
+  doc["input"] = {{"mesh", part.name()},
+                  {"mesh_stats", mesh_stats_json(part.mesh_stats())},
+                  {"points", part.points().size()},
+                  {"sampling_seconds", part.sampling().seconds}};
+  doc["sensor"] = {{"name", part.scanner().name}, {"delta_min_m", part.scanner().delta_min}};
+  doc.update(views_json(plan));
+  if (plan.cell && plan.cell_plan) {
+    doc["cell"] = cell_json(*plan.cell, *plan.cell_plan, program_files);
+  } else if (plan.selection) {
+    const json s = selection_json(*plan.selection, plan.views.candidates);
+    doc["selected"] = s["selected"];
+    doc["tour"] = s["tour"];
+    doc["timings"]["selection"] = plan.selection->seconds;
+  }
+  doc["reproducible"] = reproducibility_json(plan);
+  return doc.dump(1) + "\n";
+}
+
+std::string mesh_statistics_document(const MeshStatistics& stats) {
+  return mesh_stats_json(stats).dump();
+}
+
+std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,
+                                    const PartPlan& plan) {
+  namespace fs = std::filesystem;
+  const fs::path dir = plan_json.has_parent_path() ? plan_json.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw Error(with_file(plan_json.string(), "the folder " + dir.string() + " does not exist"));
+  std::vector<std::string> files;
+  if (plan.cell_plan && plan.cell_plan->failed_legs == 0) {
+    for (const auto& f : io::write_rapid_modules(dir, plan.programs)) files.push_back(f.string());
+    const fs::path csv = dir / (plan_json.stem().string() + "_trajectory.csv");
+    io::write_trajectory_csv(csv, plan.programs);
+    files.push_back(csv.string());
+  }
+  io::write_text_atomically(plan_json, plan_document(part, plan, files));
+  return files;
+}
+
+}  // namespace sightline

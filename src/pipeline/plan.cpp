@@ -1,0 +1,244 @@
+#include "sightline/pipeline/plan.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "sightline/core/units.hpp"
+#include "sightline/robot/collision.hpp"
+
+namespace sightline {
+
+namespace {
+
+std::string mm(double metres) { return fmt::format("{:.4g} mm", metres * 1e3); }
+std::string deg(double radians) { return fmt::format("{:.4g} deg", rad2deg(radians)); }
+std::string sec(double s) { return fmt::format("{:.4g} s", s); }
+
+bool finite_at_least(double v, double low) { return std::isfinite(v) && v >= low; }
+
+}  // namespace
+
+std::string PlanSettings::validate() const {
+  if (!view_method_available(method))
+    return std::string("--method ") + to_string(method) +
+           " is not available: this build has no VTK baselines";
+  if (!(kappa == 0 || (kappa > 0 && kappa <= 1)))
+    return fmt::format("--kappa must be in (0, 1] (0 = the default), got {:.4g}", kappa);
+  if (!(min_cov == 0 || (std::isfinite(min_cov) && min_cov >= 1)))
+    return fmt::format("--min-cov must be >= 1 (0 = the default), got {:.4g}", min_cov);
+  if (!finite_at_least(delta_d, 0)) return "--delta-d must be a length >= 0, got " + mm(delta_d);
+  if (!finite_at_least(delta_beta, 0) || delta_beta > deg2rad(90))
+    return "--delta-beta must be an angle in [0, 90] deg, got " + deg(delta_beta);
+  if (refine_steps < 0) return fmt::format("--refine must be >= 0, got {}", refine_steps);
+  if (refine_starts < 1) return fmt::format("--refine-starts must be >= 1, got {}", refine_starts);
+  if (race_rounds < 0) return fmt::format("--race-rounds must be >= 0, got {}", race_rounds);
+  if (climb_rounds < 0) return fmt::format("--climb must be >= 0, got {}", climb_rounds);
+  if (!finite_at_least(depth_shift, 0))
+    return "--depth-shift must be a length >= 0, got " + mm(depth_shift);
+  if (!finite_at_least(refine_shift, 0))
+    return "--refine-shift must be a length >= 0, got " + mm(refine_shift);
+  if (!finite_at_least(refine_tilt, 0) || refine_tilt > deg2rad(90))
+    return "--refine-tilt must be an angle in [0, 90] deg, got " + deg(refine_tilt);
+  if (evaluation_views < 1)
+    return fmt::format("--eval-views must be >= 1, got {}", evaluation_views);
+  if (!(coverage >= 0 && coverage <= 1))
+    return fmt::format("--coverage must be in [0, 1] (0 = no selection), got {:.4g}", coverage);
+  if (!cell.empty() && coverage == 0)
+    return "--coverage 0 (no selection) cannot be used with --cell";
+  if (scp_rounds == 0) return "--scp-rounds must be >= 1";
+  if (!finite_at_least(scp_time, 0) || scp_time > 1e6)
+    return "--scp-time must be a duration >= 0 (0 = no cap), got " + sec(scp_time);
+  if (tour_rounds == 0) return "--tour-rounds must be >= 1";
+  if (!finite_at_least(tour_time, 0) || tour_time > 1e6)
+    return "--tour-time must be a duration >= 0 (0 = no cap), got " + sec(tour_time);
+  if (!finite_at_least(certify_time, 0) || certify_time > 1e6)
+    return "--certify-time must be a duration >= 0 (0 = no limit), got " + sec(certify_time);
+  if (certify && !cell.empty()) return "--certify is not available with --cell";
+  if (!finite_at_least(capture_time, 0) || capture_time > 1e6)
+    return "--capture-time must be a duration >= 0, got " + sec(capture_time);
+  if (path_iterations == 0) return "--path-iterations must be >= 1";
+  if (!std::isfinite(path_time) || !(path_time > 0) || path_time > 1e6)
+    return "--path-time must be a duration > 0, got " + sec(path_time);
+  if (threads < 0) return "--threads must be >= 0 (0 = all cores)";
+  return {};
+}
+
+std::filesystem::path data_directory(const std::filesystem::path& given) {
+  if (!given.empty()) return given;
+  if (const char* env = std::getenv("SIGHTLINE_DATA_DIR"); env && *env) return env;
+  return SIGHTLINE_DATA_DIR;
+}
+
+namespace {
+
+ViewPlannerOptions planner_options(const PlanSettings& s, const CancelToken* cancel) {
+  ViewPlannerOptions o;
+  o.method = s.method;
+  const bool cell = !s.cell.empty();
+  o.sparse.sparse.kappa = s.kappa > 0 ? s.kappa : (cell ? 0.2 : 0.25);
+  o.sparse.min_cov = s.min_cov > 0 ? s.min_cov : (cell ? 35.0 : 15.0);
+  if (s.delta_d > 0) o.sparse.sparse.delta_d = s.delta_d;
+  if (s.delta_beta > 0) o.sparse.sparse.delta_beta = s.delta_beta;
+  o.refinement.steps = s.refine_steps;
+  o.refinement.climb_rounds = s.climb_rounds;
+  o.refinement.starts = s.refine_starts;
+  o.refinement.race_rounds = s.race_rounds;
+  o.refinement.depth_shift = s.depth_shift;
+  o.refinement.shift = s.refine_shift;
+  o.refinement.tilt_deg = rad2deg(s.refine_tilt);
+  o.evaluation_views = s.evaluation_views;
+  o.seed = s.seed;
+  o.threads = s.threads;
+  o.cancel = cancel;
+  return o;
+}
+
+SetCoverOptions cover_options(const PlanSettings& s) {
+  SetCoverOptions o;
+  o.coverage_target = s.coverage;
+  o.max_no_improve = s.scp_rounds;
+  o.bound_nodes = s.bound_nodes;
+  o.time_limit = s.scp_time;
+  return o;
+}
+
+TourOptions tour_options(const PlanSettings& s) {
+  TourOptions o;
+  o.max_no_improve = s.tour_rounds;
+  o.time_limit = s.tour_time;
+  return o;
+}
+
+Cell load_cell(const PlanSettings& s, const TriangleMesh& part) {
+  try {
+    return cell_by_name_or_file(s.cell, data_directory(s.data_dir), part);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find(s.cell) != std::string::npos) throw;
+    throw Error("cell '" + s.cell + "': " + what);
+  }
+}
+
+}  // namespace
+
+std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& cp) {
+  std::vector<int> robots{cell.scanner.robot};  // the scanner arm first (T_ROB1)
+  for (int r = 0; r < int(cell.robots.size()); ++r)
+    if (r != cell.scanner.robot) robots.push_back(r);
+  std::vector<io::RobotProgram> programs;
+  for (std::size_t t = 0; t < robots.size(); ++t) {
+    io::RobotProgram prog;
+    prog.task = "T_ROB" + std::to_string(t + 1);
+    prog.robot = cell.robots[std::size_t(robots[t])].name;
+    double clock = 0;
+    for (std::size_t l = 0; l < cp.legs.size(); ++l) {
+      const auto& waypoints =
+          cp.legs[l].path.solved ? cp.legs[l].path.waypoints : std::vector<std::vector<double>>{};
+      std::vector<io::ProgramWaypoint> leg;
+      for (std::size_t w = 0; w < waypoints.size(); ++w) {
+        if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];
+        io::ProgramWaypoint wp;
+        const int off = cell.axis_offset(robots[t]);
+        wp.joints.assign(waypoints[w].begin() + off, waypoints[w].begin() + off + 6);
+        wp.capture = (w + 1 == waypoints.size()) && l + 1 < cp.legs.size();
+        if (t == 0 && cell.turntable_axis() >= 0) {  // the scanner task drives the turntable
+          wp.external.push_back(waypoints[w][std::size_t(cell.turntable_axis())]);
+        }
+        wp.time = clock;
+        leg.push_back(std::move(wp));
+      }
+      clock += cp.cycle.legs[l].capture_seconds;
+      if (!leg.empty()) prog.legs.push_back(std::move(leg));
+    }
+    programs.push_back(std::move(prog));
+  }
+  return programs;
+}
+
+PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunControl& control) {
+  if (auto why = settings.validate(); !why.empty()) throw Error(why);
+  const auto t0 = std::chrono::steady_clock::now();
+  PartPlan out;
+  out.settings = settings;
+  out.planner_options = planner_options(settings, control.cancel);
+  out.planner_options.spec = part.spec();
+  if (auto why = out.planner_options.validate(); !why.empty()) throw Error(why);
+  if (!settings.cell.empty()) out.cell = load_cell(settings, part.mesh());  // fail fast
+
+  control.say(fmt::format("planning with {} ...", to_string(settings.method)));
+  try {
+    out.views = plan_views(part.mesh(), part.scene(), part.scanner(), out.planner_options);
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(with_file(part.name(), e.what()));  // "no plan: ..." names the part
+  }
+  const ViewPlan& vp = out.views;
+  control.say(fmt::format(
+      "{} views simulated; greedy C2 {:.3f} C4 {:.3f} C6 {:.3f} AUC {:.3f} ({:.3f} s)",
+      vp.candidates.views.size(), vp.evaluation.c2, vp.evaluation.c4, vp.evaluation.c6,
+      vp.evaluation.auc, vp.timings.total));
+
+  if (out.cell) {
+    const CollisionWorld world(*out.cell);
+    CellPlanOptions co;
+    co.cover = cover_options(settings);
+    co.tour = tour_options(settings);
+    co.paths.time_limit = settings.path_time;
+    co.paths.max_iterations = settings.path_iterations;
+    co.timing.capture_time = settings.capture_time;
+    co.seed = settings.seed;
+    co.threads = settings.threads;
+    co.cancel = control.cancel;
+    try {
+      out.cell_plan = plan_in_cell(world, vp.candidates, co);
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const Error& e) {
+      throw Error(with_file(part.name(), e.what()));
+    }
+    const CellPlan& cp = *out.cell_plan;
+    out.programs = robot_programs(*out.cell, cp);
+    control.say(fmt::format(
+        "cell {}: {} of {} viewpoints reachable ({:.2f} % coverage reachable, {:.2f} % "
+        "without the cell); {} views selected ({}); tour {:.1f} s (nearest neighbour {:.1f} s); "
+        "{} of {} path legs failed; cycle time {:.1f} s",
+        out.cell->name, cp.reachable, cp.candidates, 100 * cp.coverage_reachable,
+        100 * cp.coverage_all, cp.ordered_views.size(), to_string(cp.cover.stop),
+        cp.tour.tour.cost, cp.nearest_neighbour.cost, cp.failed_legs, cp.legs.size(),
+        cp.cycle.total_seconds));
+  } else if (settings.coverage > 0) {
+    ViewSelectionOptions so;
+    so.cover = cover_options(settings);
+    so.tour = tour_options(settings);
+    so.certify = settings.certify;
+    so.certify_time_limit = settings.certify_time;
+    so.certify_method = settings.certify_method;
+    so.seed = settings.seed;
+    so.threads = settings.threads;
+    so.cancel = control.cancel;
+    try {
+      out.selection = select_views(vp.candidates, part.mesh_stats().bounds, so);
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const Error& e) {
+      throw Error(with_file(part.name(), e.what()));
+    }
+    const ViewSelection& sel = *out.selection;
+    control.say(fmt::format(
+        "set cover: {} views for {:.1f} % ({}, bound {}; plain greedy: {}){}; tour {:.1f} s ({}; "
+        "nearest neighbour {:.1f} s)",
+        sel.cover.views.size(), 100 * sel.cover.coverage, to_string(sel.cover.stop),
+        sel.cover.lower_bound, sel.greedy.views.size(),
+        sel.exact ? fmt::format(", exact: {} ({}, bound {})", sel.exact->views.size(),
+                                to_string(sel.exact->status), sel.exact->lower_bound)
+                  : std::string(),
+        sel.tour.tour.cost, to_string(sel.tour.stop), sel.nearest_neighbour.cost));
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace sightline
