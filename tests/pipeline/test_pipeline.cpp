@@ -1,0 +1,293 @@
+// The library's one pipeline (Part, plan_part, robot programs, the plan document). Oracles: the
+// same stages composed by hand, the cell plan the programs come from, and the documented schema.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "sightline/core/error.hpp"
+#include "sightline/mesh/shapes.hpp"
+#include "sightline/pipeline/plan.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sightline {
+namespace {
+
+// The cup of the examples, in millimetres (the default input unit).
+TriangleMesh cup_mm(double scale = 1.0) {
+  TriangleMesh cup = shapes::cup(0.06, 0.12, 0.004, 32);
+  cup.transform(1000.0 * scale, Vec3::Zero());
+  return cup;
+}
+
+PartSettings coarse(double delta = 3e-3) {
+  PartSettings s;
+  s.delta_max = delta;
+  s.seed = 5;
+  return s;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sightline_pipeline_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Part, MatchesTheStagesComposedByHand) {
+  const TriangleMesh raw = cup_mm();
+  const Part part = Part::from_mesh(raw, coarse(), "cup");
+  // By hand: clean + scale (load_mesh on memory), then the Poisson-disk sampler, same seed.
+  MeshLoadOptions mo;
+  const MeshLoadResult loaded = load_mesh(raw, mo, "cup");
+  SamplingOptions so;
+  so.delta_max = 3e-3;
+  so.seed = 5;
+  const SamplingResult sampled = sample_surface(loaded.mesh, so);
+  ASSERT_GT(sampled.points.size(), 1000u);
+  EXPECT_EQ(part.points().positions, sampled.points.positions);
+  EXPECT_EQ(part.points().normals, sampled.points.normals);
+  EXPECT_EQ(part.mesh().vertices, loaded.mesh.vertices);
+  EXPECT_EQ(part.name(), "cup");
+  EXPECT_EQ(part.scanner().name, "gocator3520");
+  EXPECT_DOUBLE_EQ(part.spec().delta_max, 3e-3);
+  // The same part from a file.
+  const fs::path dir = temp_dir("part");
+  save_mesh_ply(dir / "cup.ply", raw);
+  const Part from_file = Part::load(dir / "cup.ply", coarse());
+  EXPECT_EQ(from_file.points().positions, part.points().positions);
+  EXPECT_EQ(from_file.name(), (dir / "cup.ply").string());
+  // Simulation through the part equals the stage.
+  const std::vector<Pose> views{Pose(Vec3(0, 0, 0.45), Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX())))};
+  SimulationOptions sim;
+  sim.spec = part.spec();
+  const SimulationResult expected = simulate_views(part.scene(), part.scanner(), views, sim);
+  const SimulationResult got = part.simulate(views);
+  EXPECT_GT(got.visible_counts[0], 50u);
+  EXPECT_EQ(got.visibility, expected.visibility);
+  fs::remove_all(dir);
+}
+
+TEST(Part, BadInputNamesTheFileOrTheSetting) {
+  PartSettings s = coarse();
+  s.delta_max = -1e-3;
+  EXPECT_NE(s.validate().find("--delta"), std::string::npos) << s.validate();
+  s = coarse();
+  s.theta_max = 0;
+  EXPECT_NE(s.validate().find("--theta-max"), std::string::npos);
+  s = coarse(1e-5);  // finer than the Gocator's 0.08 mm: refused before the mesh is read
+  try {
+    (void)Part::load("/nonexistent/part.ply", s);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--delta 0.01 mm is finer"), std::string::npos) << e.what();
+  }
+  try {
+    (void)Part::load("/nonexistent/part.ply", coarse());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/part.ply: no such file");
+  }
+  s = coarse();
+  s.sensor = "no-such-sensor";
+  EXPECT_THROW((void)Part::from_mesh(cup_mm(), s), Error);
+}
+
+TEST(PlanSettings, MessagesNameTheFlag) {
+  const auto check = [](PlanSettings s, const char* flag) {
+    const std::string why = s.validate();
+    EXPECT_NE(why.find(flag), std::string::npos) << flag << ": " << why;
+  };
+  PlanSettings s;
+  EXPECT_TRUE(s.validate().empty());
+  s.scp_time = -1;
+  check(s, "--scp-time");
+  s = {};
+  s.tour_time = -1;
+  check(s, "--tour-time");
+  s = {};
+  s.certify_time = -2;
+  check(s, "--certify-time");
+  s = {};
+  s.capture_time = -1;
+  check(s, "--capture-time");
+  s = {};
+  s.path_time = 0;
+  check(s, "--path-time");
+  s = {};
+  s.coverage = 1.5;
+  check(s, "--coverage");
+  s = {};
+  s.kappa = 2;
+  check(s, "--kappa");
+  s = {};
+  s.refine_starts = 0;
+  check(s, "--refine-starts");
+  s = {};
+  s.scp_rounds = 0;
+  check(s, "--scp-rounds");
+  s = {};
+  s.cell = "abb-dual";
+  s.certify = true;
+  check(s, "--certify");
+}
+
+TEST(PlanPart, EqualsTheStagesComposedByHand) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.seed = 3;
+  s.refine_steps = 5;
+  const PartPlan plan = plan_part(part, s);
+  ASSERT_TRUE(plan.selection.has_value());
+  EXPECT_FALSE(plan.cell.has_value());
+  ViewPlannerOptions o;
+  o.spec = part.spec();
+  o.seed = 3;
+  o.refinement.steps = 5;
+  const ViewPlan views = plan_views(part.mesh(), part.scene(), part.scanner(), o);
+  EXPECT_EQ(plan.views.candidates.views.size(), views.candidates.views.size());
+  EXPECT_EQ(plan.views.candidates.visibility, views.candidates.visibility);
+  EXPECT_EQ(plan.views.evaluation.curve, views.evaluation.curve);
+  ViewSelectionOptions so;
+  so.seed = 3;
+  const ViewSelection sel = select_views(views.candidates, part.mesh_stats().bounds, so);
+  EXPECT_EQ(plan.selection->ordered, sel.ordered);
+  EXPECT_EQ(plan.selection->cover.views, sel.cover.views);
+  EXPECT_EQ(plan.selection->tour.tour.cost, sel.tour.tour.cost);
+  // Evaluation only.
+  s.coverage = 0;
+  EXPECT_FALSE(plan_part(part, s).selection.has_value());
+  // Invalid settings are refused before any work.
+  s.scp_time = -1;
+  EXPECT_THROW((void)plan_part(part, s), Error);
+}
+
+TEST(PlanDocument, HasTheDocumentedSchema) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.refine_steps = 3;
+  const PartPlan plan = plan_part(part, s);
+  const auto j = nlohmann::json::parse(plan_document(part, plan));
+  for (const char* key : {"format", "input", "sensor", "parameters", "viewpoints", "greedy",
+                          "evaluation", "statistics", "timings", "selected", "tour",
+                          "reproducible"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["format"], "sightline-plan");
+  EXPECT_EQ(j["input"]["mesh"], "cup");
+  EXPECT_EQ(j["input"]["points"], part.points().size());
+  EXPECT_EQ(j["viewpoints"].size(), plan.views.candidates.views.size());
+  EXPECT_EQ(j["selected"]["count"], plan.selection->cover.views.size());
+  EXPECT_EQ(j["selected"]["optimal"], plan.selection->cover.optimal());
+  EXPECT_EQ(j["selected"]["lower_bound"], plan.selection->cover.lower_bound);
+  EXPECT_EQ(j["tour"]["order"].get<std::vector<std::size_t>>(), plan.selection->ordered);
+  EXPECT_TRUE(j["reproducible"]["deterministic"].get<bool>());
+  // Every selected view is a candidate with its pose.
+  for (const auto& v : j["selected"]["views"]) {
+    const std::size_t idx = v["viewpoint"];
+    ASSERT_LT(idx, j["viewpoints"].size());
+    EXPECT_EQ(v["position"], j["viewpoints"][idx]["position"]);
+  }
+}
+
+TEST(WritePlan, RefusesAMissingFolderAndWritesAtomically) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.refine_steps = 0;
+  const PartPlan plan = plan_part(part, s);
+  try {
+    (void)write_plan("/nonexistent/folder/plan.json", part, plan);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/folder/plan.json"), std::string::npos);
+  }
+  const fs::path dir = temp_dir("write");
+  EXPECT_TRUE(write_plan(dir / "plan.json", part, plan).empty());  // no cell: no programs
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);  // no temporary left behind
+  fs::remove_all(dir);
+}
+
+// The programs follow the cell plan they come from: the scanner arm first, one waypoint per path
+// waypoint with that robot's six joints, a capture at the end of every leg but the last, and the
+// times of the cycle-time model.
+TEST(RobotPrograms, FollowTheCellPlan) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.cell = "abb-dual";
+  s.refine_steps = 3;
+  const PartPlan plan = plan_part(part, s);
+  ASSERT_TRUE(plan.cell && plan.cell_plan);
+  const Cell& cell = *plan.cell;
+  const CellPlan& cp = *plan.cell_plan;
+  ASSERT_EQ(cp.failed_legs, 0u);
+  ASSERT_EQ(plan.programs.size(), cell.robots.size());
+  EXPECT_EQ(plan.programs[0].task, "T_ROB1");
+  EXPECT_EQ(plan.programs[0].robot, cell.robots[std::size_t(cell.scanner.robot)].name);
+  for (std::size_t t = 0; t < plan.programs.size(); ++t) {
+    const int robot = t == 0 ? cell.scanner.robot : (cell.scanner.robot == 0 ? 1 : 0);
+    const auto& prog = plan.programs[t];
+    ASSERT_EQ(prog.legs.size(), cp.legs.size());
+    double clock = 0;
+    std::size_t captures = 0;
+    for (std::size_t l = 0; l < cp.legs.size(); ++l) {
+      const auto& waypoints = cp.legs[l].path.waypoints;
+      ASSERT_EQ(prog.legs[l].size(), waypoints.size());
+      for (std::size_t w = 0; w < waypoints.size(); ++w) {
+        const auto& wp = prog.legs[l][w];
+        if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];
+        EXPECT_NEAR(wp.time, clock, 1e-12);
+        for (int k = 0; k < 6; ++k)
+          EXPECT_EQ(wp.joints[std::size_t(k)],
+                    waypoints[w][std::size_t(cell.axis_offset(robot) + k)]);
+        captures += wp.capture;
+        EXPECT_EQ(wp.capture, w + 1 == waypoints.size() && l + 1 < cp.legs.size());
+      }
+      clock += cp.cycle.legs[l].capture_seconds;
+    }
+    EXPECT_EQ(captures, cp.ordered_views.size());
+  }
+  // Written beside the plan, listed in it.
+  const fs::path dir = temp_dir("programs");
+  const auto files = write_plan(dir / "plan.json", part, plan);
+  EXPECT_EQ(files.size(), cell.robots.size() + 1);  // a module per robot + the trajectory CSV
+  for (const auto& f : files) EXPECT_TRUE(fs::exists(f)) << f;
+  std::ifstream in(dir / "plan.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["cell"]["programs"].size(), files.size());
+  fs::remove_all(dir);
+}
+
+// A cancelled token stops a long plan promptly with Cancelled (the plan of a 480 mm cup at 1 mm
+// takes several seconds; it is cancelled 0.3 s into the planning).
+TEST(PlanPart, CancelStopsAPlanPromptly) {
+  const Part part = Part::from_mesh(cup_mm(4.0), coarse(1e-3), "big cup");
+  CancelToken token;
+  RunControl control;
+  control.cancel = &token;
+  std::chrono::steady_clock::time_point cancelled_at;
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    cancelled_at = std::chrono::steady_clock::now();
+    token.cancel();
+  });
+  bool threw = false;
+  try {
+    (void)plan_part(part, PlanSettings{}, control);
+  } catch (const Cancelled& e) {
+    threw = true;
+    EXPECT_EQ(std::string(e.what()), "cancelled");
+  }
+  const auto stopped_at = std::chrono::steady_clock::now();
+  canceller.join();
+  EXPECT_TRUE(threw);
+  // Responsiveness, generously bounded (the target is 1 s; this is a loaded CI machine).
+  EXPECT_LT(std::chrono::duration<double>(stopped_at - cancelled_at).count(), 3.0);
+}
+
+}  // namespace
+}  // namespace sightline
