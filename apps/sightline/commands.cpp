@@ -276,6 +276,8 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
     io::RobotProgram prog;
     prog.task = "T_ROB" + std::to_string(t + 1);
     prog.robot = cell.robots[std::size_t(robots[t])].name;
+    // Joint names and controller ranges (KRL/TP range checks, ROS trajectory).
+    describe_program_axes(cell, robots[t], t == 0 && cell.turntable_axis() >= 0, prog);
     double clock = 0;
     for (std::size_t l = 0; l < cp.legs.size(); ++l) {
       const auto& waypoints =
@@ -302,10 +304,17 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
   const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
   std::vector<std::string> files;
   if (cp.failed_legs == 0) {
-    for (const auto& f : io::write_rapid_modules(dir, programs)) files.push_back(f.string());
+    // The cell's controller family (RAPID, KRL or TP) with its capture trigger; ROS exports.
+    const std::string stem = out.stem().string();
+    for (const auto& f :
+         io::write_robot_programs(dir, stem, cell.controller, programs, cell.trigger))
+      files.push_back(f.string());
     const fs::path csv = dir / (out.stem().string() + "_trajectory.csv");
     io::write_trajectory_csv(csv, programs);
     files.push_back(csv.string());
+    for (const auto& f :
+         io::write_ros_exports(dir, stem, view_pose_lists(cell, cp.configurations), programs))
+      files.push_back(f.string());
   }
 
   json legs = json::array();
@@ -324,6 +333,7 @@ json run_cell_plan(const CommonOptions& common, const PlanCommandOptions& p, con
     views.push_back({{"viewpoint", cp.ordered_views[k]}, {"configuration", cp.configurations[k]}});
   }
   return json{{"name", cell.name},
+              {"controller", io::to_string(cell.controller)},
               {"axes", cell.axis_names()},
               {"home", cell.home},
               {"candidates", cp.candidates},

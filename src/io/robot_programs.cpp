@@ -6,31 +6,19 @@
 #include <set>
 #include <sstream>
 
+#include "program_detail.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
 
 namespace sightline::io {
-namespace {
 
-bool is_identifier(const std::string& s) {
-  if (s.empty() || s.size() > 32 || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
-  for (char c : s) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
-  }
-  return true;
-}
-
-std::string fixed6(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  std::string s(buf);
-  if (s == "-0.000000") s = "0.000000";
-  return s;
-}
-
-std::string problem_of(const RobotProgram& p) {
-  if (!is_identifier(p.task)) return "task name '" + p.task + "' is not a RAPID identifier";
+std::string detail::problem_of(const RobotProgram& p, bool check_task_identifier) {
+  if (check_task_identifier && !is_identifier(p.task))
+    return "task name '" + p.task + "' is not a RAPID identifier";
+  if (!p.joint_names.empty() && p.joint_names.size() < 6)
+    return p.task + " has " + std::to_string(p.joint_names.size()) + " joint names, expected 6+";
+  if (p.lower.size() != p.upper.size()) return p.task + ": lower and upper ranges differ in size";
   for (std::size_t l = 0; l < p.legs.size(); ++l) {
     for (std::size_t w = 0; w < p.legs[l].size(); ++w) {
       const ProgramWaypoint& wp = p.legs[l][w];
@@ -52,18 +40,15 @@ std::string problem_of(const RobotProgram& p) {
   return {};
 }
 
-std::size_t count_captures(const RobotProgram& p) {
-  std::size_t n = 0;
-  for (const auto& leg : p.legs) {
-    for (const auto& w : leg) n += w.capture ? 1 : 0;
-  }
-  return n;
-}
+namespace {
 
-std::size_t count_waypoints(const RobotProgram& p) {
-  std::size_t n = 0;
-  for (const auto& leg : p.legs) n += leg.size();
-  return n;
+using detail::count_captures;
+using detail::count_waypoints;
+using detail::is_identifier;
+using detail::problem_of;
+
+std::string fixed6(double v) {
+  return detail::fixed(v, 6);
 }
 
 std::string target_name(std::size_t leg, std::size_t wp) {
@@ -118,7 +103,15 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
       if (!wp.capture) continue;
       s << "    ! capture " << k << "\n";
       if (!tasks.empty()) s << "    WaitSyncTask sl_sync" << k << "_in, sl_tasks;\n";
-      if (does_capture && o.capture_wait > 0.0) s << "    WaitTime " << o.capture_wait << ";\n";
+      if (does_capture && o.use_trigger) {
+        const CaptureTrigger& t = o.trigger;
+        s << "    WaitTime " << t.settle << ";\n";
+        s << "    PulseDO \\PLength:=" << t.pulse << ", do" << t.output << ";\n";
+        if (t.wait > 0.0) s << "    WaitTime " << t.wait << ";\n";
+        if (t.done_input > 0) s << "    WaitDI di" << t.done_input << ", 1;\n";
+      } else if (does_capture && o.capture_wait > 0.0) {
+        s << "    WaitTime " << o.capture_wait << ";\n";
+      }
       if (!tasks.empty()) s << "    WaitSyncTask sl_sync" << k << "_out, sl_tasks;\n";
       ++k;
     }
@@ -140,6 +133,9 @@ std::string RapidOptions::validate() const {
   if (!is_identifier(tool)) return "tool '" + tool + "' is not a tooldata name";
   if (!is_identifier(proc)) return "proc '" + proc + "' is not a RAPID identifier";
   if (!(capture_wait >= 0.0) || !std::isfinite(capture_wait)) return "capture_wait must be >= 0 s";
+  if (use_trigger) {
+    if (auto e = trigger.validate(); !e.empty()) return e;
+  }
   return {};
 }
 

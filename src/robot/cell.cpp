@@ -115,6 +115,38 @@ Iso3 Cell::part_T_scanner(const CellConfiguration& q) const {
   return world_T_part(q).inverse() * world_T_scanner(q);
 }
 
+Iso3 Cell::base_T_scanner(const CellConfiguration& q) const {
+  return robots.at(static_cast<std::size_t>(scanner.robot)).world_T_base.inverse() *
+         world_T_scanner(q);
+}
+
+void describe_program_axes(const Cell& cell, int robot, bool with_turntable,
+                           io::RobotProgram& program) {
+  const CellRobot& r = cell.robots.at(static_cast<std::size_t>(robot));
+  program.joint_names = r.model ? r.model->joint_names() : std::vector<std::string>{};
+  if (program.joint_names.size() != 6) {
+    program.joint_names.clear();
+    for (int j = 1; j <= 6; ++j) program.joint_names.push_back("joint_" + std::to_string(j));
+  }
+  program.lower.assign(r.limits.lower.begin(), r.limits.lower.end());
+  program.upper.assign(r.limits.upper.begin(), r.limits.upper.end());
+  if (with_turntable && cell.turntable_axis() >= 0) {
+    program.joint_names.emplace_back("turntable");
+    program.lower.push_back(cell.part.turntable.lower);
+    program.upper.push_back(cell.part.turntable.upper);
+  }
+}
+
+std::vector<io::PoseList> view_pose_lists(const Cell& cell,
+                                          const std::vector<CellConfiguration>& configurations) {
+  io::PoseList part{"part", {}}, base{"base_link", {}};
+  for (const CellConfiguration& q : configurations) {
+    part.poses.push_back(cell.part_T_scanner(q));
+    base.poses.push_back(cell.base_T_scanner(q));
+  }
+  return {part, base};
+}
+
 std::string Cell::validate() const {
   const int n = static_cast<int>(robots.size());
   if (n == 0) return "the cell has no robot";
@@ -141,6 +173,7 @@ std::string Cell::validate() const {
            std::to_string(num_axes());
   }
   if (!within_limits(home)) return "home is outside the joint limits";
+  if (auto e = trigger.validate(); !e.empty()) return e;
   if (!(sampling.size.array() >= 0).all() || !sampling.size.allFinite()) {
     return "sampling: size must be finite and >= 0";
   }
@@ -217,6 +250,8 @@ OpwParameters opw_preset(const std::string& name, bool& found) {
   if (name == "irb6700_235_265") return OpwParameters::irb6700_235_265();
   if (name == "irb4600_60_205") return OpwParameters::irb4600_60_205();
   if (name == "irb2600_12_165") return OpwParameters::irb2600_12_165();
+  if (name == "kr16_2") return OpwParameters::kr16_2();
+  if (name == "m20ia") return OpwParameters::m20ia();
   found = false;
   return {};
 }
@@ -257,8 +292,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
   }
   if (!root.IsMap()) throw Error(with_file(path.string(), "expected a map at the top level"));
   for (const auto& kv : root) {
-    static const char* kKeys[] = {"name", "robots",    "scanner", "part",
-                                  "home", "obstacles", "sampling"};
+    static const char* kKeys[] = {"name",      "robots",   "scanner",    "part",           "home",
+                                  "obstacles", "sampling", "controller", "capture_trigger"};
     const std::string k = kv.first.as<std::string>();
     if (std::find(std::begin(kKeys), std::end(kKeys), k) == std::end(kKeys)) {
       rd.fail(kv.first, "unknown key '" + k + "'");
@@ -296,7 +331,7 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
       cr.opw = opw_preset(cr.opw_preset, found);
       if (!found) {
         rd.fail(opw, w + ".opw: unknown preset '" + cr.opw_preset +
-                         "' (irb6700_235_265, irb4600_60_205, irb2600_12_165)");
+                         "' (irb6700_235_265, irb4600_60_205, irb2600_12_165, kr16_2, m20ia)");
       }
     } else if (opw.IsMap()) {
       OpwParameters& p = cr.opw;
@@ -453,6 +488,42 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
       cell.sampling.range = rd.vec3(s["range_deg"], "sampling.range_deg") * deg2rad(1.0);
   } else if (cell.part.mount == PartMount::kRobot) {
     rd.fail(root, "missing 'sampling' (the part arm's flange box)");
+  }
+
+  // Controller family (default abb) and the capture trigger (defaults of io::CaptureTrigger).
+  if (const YAML::Node c = root["controller"]) {
+    const std::string f = rd.text(c, "controller");
+    if (!io::parse_controller_family(f, cell.controller))
+      rd.fail(c, "controller: unknown family '" + f + "' (abb, kuka, fanuc)");
+  }
+  if (const YAML::Node t = root["capture_trigger"]) {
+    if (!t.IsMap())
+      rd.fail(t, "capture_trigger: expected a map (output, pulse_s, settle_s, wait_s, done_input)");
+    io::CaptureTrigger& tr = cell.trigger;
+    for (const auto& kv : t) {
+      const std::string k = kv.first.as<std::string>();
+      const std::string w = "capture_trigger." + k;
+      const auto integer = [&](const YAML::Node& n) {
+        const double v = rd.number(n, w);
+        if (v != std::floor(v) || std::abs(v) > 1e6) rd.fail(n, w + ": expected an integer");
+        return static_cast<int>(v);
+      };
+      if (k == "output") {
+        tr.output = integer(kv.second);
+      } else if (k == "done_input") {
+        tr.done_input = integer(kv.second);
+      } else if (k == "pulse_s") {
+        tr.pulse = rd.number(kv.second, w);
+      } else if (k == "settle_s") {
+        tr.settle = rd.number(kv.second, w);
+      } else if (k == "wait_s") {
+        tr.wait = rd.number(kv.second, w);
+      } else {
+        rd.fail(kv.first, "capture_trigger: unknown key '" + k +
+                              "' (output, pulse_s, settle_s, wait_s, done_input)");
+      }
+    }
+    if (auto e = tr.validate(); !e.empty()) rd.fail(t, e);
   }
 
   if (auto e = cell.validate(); !e.empty()) throw Error(with_file(path.string(), e));

@@ -108,6 +108,34 @@ OpwParameters OpwParameters::irb2600_12_165() {
   return p;
 }
 
+OpwParameters OpwParameters::kr16_2() {
+  OpwParameters p;
+  p.a1 = 0.260;
+  p.a2 = 0.035;  // positive: J4 lies 35 mm below the A3 line
+  p.b = 0.0;
+  p.c1 = 0.675;
+  p.c2 = 0.680;
+  p.c3 = 0.670;
+  p.c4 = 0.158;
+  p.offsets = {0.0, -kPi / 2, 0.0, 0.0, 0.0, 0.0};
+  p.signs = {-1, 1, 1, -1, 1, -1};
+  return p;
+}
+
+OpwParameters OpwParameters::m20ia() {
+  OpwParameters p;
+  p.a1 = 0.150;
+  p.a2 = -0.250;
+  p.b = 0.0;
+  p.c1 = 0.525;
+  p.c2 = 0.790;
+  p.c3 = 0.835;
+  p.c4 = 0.100;
+  p.offsets = {0.0, 0.0, -kPi / 2, 0.0, 0.0, kPi};
+  p.signs = {1, 1, -1, -1, -1, -1};
+  return p;
+}
+
 std::string JointLimits::validate() const {
   const auto axis = [](int i) { return "joint limits of axis " + std::to_string(i + 1); };
   for (int i = 0; i < 6; ++i) {
@@ -140,6 +168,22 @@ JointLimits JointLimits::irb4600_60_205() {
   l.lower = deg({-180, -90, -180, -400, -125, -400});
   l.upper = deg({180, 150, 75, 400, 120, 400});
   l.max_speed = deg({175, 175, 175, 250, 250, 360});
+  return l;
+}
+
+JointLimits JointLimits::kr16_2() {
+  JointLimits l;
+  l.lower = deg({-185, -155, -130, -350, -130, -350});
+  l.upper = deg({185, 35, 154, 350, 130, 350});
+  l.max_speed = deg({156, 156, 156, 330, 330, 615});
+  return l;
+}
+
+JointLimits JointLimits::m20ia() {
+  JointLimits l;
+  l.lower = deg({-170, -100, -185, -200, -140, -270});
+  l.upper = deg({170, 160, 273.12, 200, 140, 270});
+  l.max_speed = deg({195, 175, 180, 360, 360, 550});
   return l;
 }
 

@@ -64,7 +64,9 @@ struct Robot {
 
 std::vector<Robot> robots() {
   return {{"irb6700", OpwParameters::irb6700_235_265(), JointLimits::irb6700_235_265()},
-          {"irb4600", OpwParameters::irb4600_60_205(), JointLimits::irb4600_60_205()}};
+          {"irb4600", OpwParameters::irb4600_60_205(), JointLimits::irb4600_60_205()},
+          {"kr16_2", OpwParameters::kr16_2(), JointLimits::kr16_2()},
+          {"m20ia", OpwParameters::m20ia(), JointLimits::m20ia()}};
 }
 
 // Wrist centre of configuration q in frame 1 (x1, z) relative to the shoulder, and the elbow
@@ -95,6 +97,38 @@ TEST(Kinematics, ForwardMatchesUrdfChain) {
     expect_quat_near(Quat(t67.linear()), c.quat, 1e-9);
     expect_quat_near(Quat(t46.linear()), c.quat, 1e-9);
   }
+}
+
+// KUKA KR 16-2 (a2 > 0, signs -1 on axes 1, 4, 6) and FANUC M-20iA (offset pi on axis 6): the
+// published URDF-chain values, and each one's IK recovers the published q.
+TEST(Kinematics, ForwardMatchesPublishedKukaFanuc) {
+  const std::pair<OpwParameters, const test_data::PublishedFkOne*> robots_[] = {
+      {OpwParameters::kr16_2(), test_data::kPublishedFkKr16},
+      {OpwParameters::m20ia(), test_data::kPublishedFkM20ia}};
+  for (const auto& [p, cases] : robots_) {
+    for (int k = 0; k < 5; ++k) {
+      const auto& c = cases[k];
+      const Iso3 t = forward_kinematics(p, c.q);
+      EXPECT_LT((t.translation() - c.p).norm(), 1e-9) << k << ": " << t.translation().transpose();
+      expect_quat_near(Quat(t.linear()), c.quat, 1e-9);
+      IkSolutions sol;
+      ASSERT_GT(inverse_kinematics(p, t, sol), 0);
+      bool found = false;
+      for (const Joints& s : sol) {
+        EXPECT_LT(pose_error(forward_kinematics(p, s), t), 1e-9);
+        found = found || turn_distance(s, c.q) < 1e-9;
+      }
+      EXPECT_TRUE(found) << k;
+    }
+  }
+  // Zero-pose rotation rows (README): KR 16-2 [[0,0,1],[0,1,0],[-1,0,0]], M-20iA
+  // [[0,0,1],[0,-1,0],[1,0,0]].
+  Mat3 rk, rf;
+  rk << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+  rf << 0, 0, 1, 0, -1, 0, 1, 0, 0;
+  EXPECT_LT((forward_kinematics(OpwParameters::kr16_2(), Joints{}).linear() - rk).norm(), 1e-12);
+  EXPECT_LT((forward_kinematics(OpwParameters::m20ia(), Joints{}).linear() - rf).norm(), 1e-12);
+  EXPECT_GT(OpwParameters::kr16_2().a2, 0.0);  // the case the solver must not assume away
 }
 
 TEST(Kinematics, ForwardZeroPose) {

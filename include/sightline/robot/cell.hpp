@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sightline/core/geometry.hpp"
+#include "sightline/io/robot_programs.hpp"
 #include "sightline/mesh/mesh.hpp"
 #include "sightline/robot/kinematics.hpp"
 #include "sightline/robot/robot_model.hpp"
@@ -87,6 +88,8 @@ struct Cell {
   std::vector<Obstacle> obstacles;
   CellConfiguration home;  // rad
   FlangeSampling sampling;
+  io::ControllerFamily controller = io::ControllerFamily::kAbb;  // YAML `controller`, default abb
+  io::CaptureTrigger trigger;  // YAML `capture_trigger`, defaults of io::CaptureTrigger
 
   [[nodiscard]] int num_axes() const;
   /// First axis of robot r in a CellConfiguration.
@@ -109,6 +112,8 @@ struct Cell {
   [[nodiscard]] Iso3 world_T_scanner(const CellConfiguration& q) const;
   /// T_part_scanner for q: the viewpoint the configuration realises.
   [[nodiscard]] Iso3 part_T_scanner(const CellConfiguration& q) const;
+  /// base_link_T_scanner of the scanner robot for q (the view in the robot's base frame).
+  [[nodiscard]] Iso3 base_T_scanner(const CellConfiguration& q) const;
 
   /// The problem in words, empty if fine (indices, home size and limits, finite values...).
   [[nodiscard]] std::string validate() const;
@@ -127,6 +132,17 @@ struct Cell {
 
 /// Names of the bundled cells under data_dir/cells (sorted).
 [[nodiscard]] std::vector<std::string> bundled_cells(const std::filesystem::path& data_dir);
+
+/// Fills program.joint_names (robot r's URDF joint names, then "turntable" if `with_turntable`)
+/// and program.lower/upper (the same axes' limits, rad), for the KRL/TP range checks and the ROS
+/// trajectory.
+void describe_program_axes(const Cell& cell, int robot, bool with_turntable,
+                           io::RobotProgram& program);
+
+/// The selected views as ROS pose lists (REP-103): T_part_scanner (frame "part") and the scanner
+/// robot's base_link_T_scanner (frame "base_link"), one pose per configuration, in order.
+[[nodiscard]] std::vector<io::PoseList> view_pose_lists(
+    const Cell& cell, const std::vector<CellConfiguration>& configurations);
 
 /// Pose from position (m) and roll-pitch-yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll) (URDF).
 [[nodiscard]] Iso3 pose_from_xyz_rpy(const Vec3& xyz, const Vec3& rpy);

@@ -51,10 +51,13 @@ struct OpwParameters {
   [[nodiscard]] std::string validate() const;
 
   /// ABB IRB 6700-235/2.65, IRB 4600-60/2.05 (robots/README.md) and IRB 2600-12/1.65 (the
-  /// published OPW check).
+  /// published OPW check); KUKA KR 16-2 (a2 > 0: the J4 axis lies below the A3 line) and FANUC
+  /// M-20iA (data/robots/README.md). No sign of a2 is assumed anywhere.
   static OpwParameters irb6700_235_265();
   static OpwParameters irb4600_60_205();
   static OpwParameters irb2600_12_165();
+  static OpwParameters kr16_2();
+  static OpwParameters m20ia();
 };
 
 /// Joint position limits and maximum speeds.
@@ -71,6 +74,9 @@ struct JointLimits {
   /// From the URDFs (which cite ABB's product specifications), robots/README.md.
   static JointLimits irb6700_235_265();
   static JointLimits irb4600_60_205();
+  /// From the URDFs (KUKA "Spez KR 16" datasheet; FANUC B-82874EN/06), data/robots/README.md.
+  static JointLimits kr16_2();
+  static JointLimits m20ia();
 };
 
 /// base_link -> tool0 for joint values q.
