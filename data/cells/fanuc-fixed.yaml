@@ -8,6 +8,10 @@ robots:
   - name: scanner_arm
     urdf: ../robots/fanuc_m20ia/fanuc_m20ia.urdf
     opw: m20ia
+    # Soft limits (the controller's joint stroke limits, degrees): J2 <= 90 (the upper arm never
+    # below horizontal) and J3 >= -100 (no overhead flip); without them RRT-Connect failed legs
+    # into contorted configurations under the part (docs/cell.md).
+    limits_deg: [[-170, 170], [-100, 90], [-100, 273.12], [-200, 200], [-140, 140], [-270, 270]]
     base: {position: [0, 0, 0], rpy_deg: [0, 0, 0]}
 scanner:
   robot: scanner_arm
@@ -15,10 +19,13 @@ scanner:
   box: {size: [0.25, 0.12, 0.15], pose: {position: [0, 0, 0.075]}}
 part:
   table: {position: [0.95, 0, 1.2], rpy_deg: [0, 0, 0]}   # world_T_part: the part's centre
-home: [0, 0, 0, 0, -90, 0]                                 # the scanner looking down
+home: [0, -30, -20, 0, -70, 0]    # leaning back, the scanner 0.5 m from the part, looking at it
 obstacles:
   floor: {z: 0, size: 12, thickness: 0.05}
   boxes:
-    - name: pedestal_table
-      size: [0.12, 0.12, 1.09]
-      pose: {position: [0.95, 0, 0.545]}   # a slim post from the floor to 110 mm below the centre
+    - name: table_top                      # 0.3 m square, 40 mm thick, 110 mm below the centre
+      size: [0.3, 0.3, 0.04]
+      pose: {position: [0.95, 0, 1.07]}
+    - name: table_post
+      size: [0.12, 0.12, 1.05]
+      pose: {position: [0.95, 0, 0.525]}   # from the floor up to the table top

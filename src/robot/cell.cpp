@@ -323,6 +323,32 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
     if (cr.model->dof() != 6)
       rd.fail(r, w + ": the URDF chain has " + std::to_string(cr.model->dof()) + " axes, not 6");
     cr.limits = cr.model->limits();
+    for (const auto& kv : r) {
+      static const char* kRobotKeys[] = {"name", "urdf", "opw", "base", "limits_deg"};
+      const std::string k = kv.first.as<std::string>();
+      if (std::find(std::begin(kRobotKeys), std::end(kRobotKeys), k) == std::end(kRobotKeys))
+        rd.fail(kv.first, w + ": unknown key '" + k + "'");
+    }
+    // Optional soft limits (the controller's configured stroke limits): [[lower, upper] x 6]
+    // degrees, each inside the URDF range (within 1e-5 rad, then clamped to it).
+    if (const YAML::Node lim = r["limits_deg"]) {
+      if (!lim.IsSequence() || lim.size() != 6)
+        rd.fail(lim, w + ".limits_deg: expected 6 [lower, upper] pairs (degrees)");
+      for (std::size_t a = 0; a < 6; ++a) {
+        const std::string wa = w + ".limits_deg[" + std::to_string(a) + "]";
+        const auto v = rd.numbers(lim[a], 2, wa);
+        const double lo = deg2rad(v[0]), hi = deg2rad(v[1]);
+        if (!(lo <= hi)) rd.fail(lim[a], wa + ": lower above upper");
+        // 1e-5 rad of slack: URDF values are rounded (M-20iA J4: 3.490658 for 200 deg).
+        if (lo < cr.limits.lower[a] - 1e-5 || hi > cr.limits.upper[a] + 1e-5) {
+          rd.fail(lim[a], wa + ": outside the URDF range [" +
+                              std::to_string(rad2deg(cr.limits.lower[a])) + ", " +
+                              std::to_string(rad2deg(cr.limits.upper[a])) + "] deg");
+        }
+        cr.limits.lower[a] = std::max(lo, cr.limits.lower[a]);
+        cr.limits.upper[a] = std::min(hi, cr.limits.upper[a]);
+      }
+    }
     const YAML::Node opw = r["opw"];
     if (!opw) rd.fail(r, w + ": missing 'opw' (a preset name or the parameters)");
     if (opw.IsScalar()) {

@@ -9,6 +9,7 @@
 #include "sightline/raycast/ray_caster.hpp"
 #include "sightline/robot/cell.hpp"
 #include "sightline/robot/collision.hpp"
+#include "testing/published_fk.hpp"
 #include "testing/test_part.hpp"
 
 using namespace sightline;
@@ -86,5 +87,75 @@ TEST(CellPlan, UnreachableTargetIsReported) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no plan"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("reachable"), std::string::npos) << e.what();
+  }
+}
+
+// The KUKA and FANUC cells plan the generated cup and cavity box: every view reachable through
+// the cell's chain, every leg solved and re-validated, and the published FK values hold through
+// the cell (its robot at the world origin: world_T_tool0 = the README's base_link -> tool0).
+TEST(CellPlan, KukaAndFanucCellsPlanTheCupAndTheCavityBox) {
+  const std::string data = std::string(SIGHTLINE_SOURCE_DIR) + "/data";
+  const TriangleMesh parts[] = {shapes::cup(0.06, 0.12, 0.004, 32),
+                                shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07)};
+  for (const char* name : {"kuka-turntable", "fanuc-fixed"}) {
+    for (int k = 0; k < 2; ++k) {
+      SCOPED_TRACE(std::string(name) + (k == 0 ? " cup" : " cavity box"));
+      const test_data::Part tp = test_data::make_part(parts[k], 0.004);
+      const SimulationScene scene(tp.points, *tp.caster);
+      ViewPlannerOptions vo;
+      vo.spec.delta_max = 0.004;
+      vo.refinement.steps = 0;
+      const ViewPlan views = plan_views(tp.mesh, scene, ScannerModel::gocator3520(), vo);
+      const Cell cell = cell_by_name_or_file(name, data, tp.mesh);
+      EXPECT_NE(cell.controller, io::ControllerFamily::kAbb);
+      const CollisionWorld world(cell);
+      CellPlanOptions co;
+      co.cover.coverage_target = 0.8;
+      co.cover.max_no_improve = 200;
+      co.tour.max_no_improve = 200;
+      const CellPlan plan = plan_in_cell(world, views.candidates, co);
+      EXPECT_GE(plan.cover.coverage, 0.8);
+      ASSERT_EQ(plan.legs.size(), plan.ordered_views.size() + 1);
+      EXPECT_EQ(plan.failed_legs, 0u);
+      for (const auto& leg : plan.legs) EXPECT_TRUE(leg.valid) << leg.problem;
+      CollisionChecker checker = world.checker();
+      for (std::size_t v = 0; v < plan.ordered_views.size(); ++v) {
+        const CellConfiguration& q = plan.configurations[v];
+        // Through the URDF chain (not the OPW model the search used).
+        const CellRobot& r = cell.robots[0];
+        const Iso3 tool0 = r.world_T_base * r.model->tip_pose(cell.robot_joints(q, 0));
+        const Iso3 got = cell.world_T_part(q).inverse() * tool0 * cell.scanner.tool0_T_scanner;
+        const Iso3 want = views.candidates.views[plan.ordered_views[v]].isometry();
+        EXPECT_LT((got.translation() - want.translation()).norm(), 1e-6);
+        EXPECT_LT(Eigen::AngleAxisd(got.linear().transpose() * want.linear()).angle(), 1e-6);
+        EXPECT_TRUE(cell.within_limits(q));
+        EXPECT_FALSE(checker.in_collision(q));
+      }
+    }
+  }
+}
+
+TEST(CellPlan, PublishedFkHoldsThroughTheKukaAndFanucCells) {
+  const std::string data = std::string(SIGHTLINE_SOURCE_DIR) + "/data";
+  const TriangleMesh part = shapes::box(Vec3(0.1, 0.1, 0.1));
+  const std::pair<const char*, const test_data::PublishedFkOne*> cells[] = {
+      {"kuka-turntable", test_data::kPublishedFkKr16},
+      {"fanuc-fixed", test_data::kPublishedFkM20ia}};
+  for (const auto& [name, cases] : cells) {
+    const Cell cell = cell_by_name_or_file(name, data, part);
+    for (int k = 0; k < 5; ++k) {
+      CellConfiguration q = cell.home;
+      for (int j = 0; j < 6; ++j) q[std::size_t(j)] = cases[k].q[std::size_t(j)];
+      const Iso3 opw = cell.world_T_tool0(q, 0);
+      const Iso3 chain = cell.robots[0].world_T_base * cell.robots[0].model->tip_pose(cases[k].q);
+      for (const Iso3& t : {opw, chain}) {
+        EXPECT_LT((t.translation() - cases[k].p).norm(), 1e-9) << name << " case " << k;
+        const Quat qt(t.linear());
+        EXPECT_LT(std::min((qt.coeffs() - cases[k].quat.coeffs()).norm(),
+                           (qt.coeffs() + cases[k].quat.coeffs()).norm()),
+                  1e-9)
+            << name << " case " << k;
+      }
+    }
   }
 }
