@@ -112,6 +112,118 @@ TEST(Cell, SingleTurntable) {
   EXPECT_LT((wp * Vec3(0.1, 0, 0) - Vec3(1.6, 0.1, 0.8)).norm(), 1e-12);
 }
 
+// The KUKA and FANUC cells as their YAML files say: controller family, capture trigger, the
+// turntable as the 7th axis, the URDF's limits (FANUC narrowed by the soft limits), KUKA HOME.
+TEST(Cell, KukaTurntableAndFanucFixedAsWritten) {
+  const Cell k = cell_by_name_or_file("kuka-turntable", kData, kPart);
+  EXPECT_EQ(k.controller, io::ControllerFamily::kKuka);
+  EXPECT_EQ(k.num_axes(), 7);
+  EXPECT_EQ(k.robots[0].opw_preset, "kr16_2");
+  EXPECT_EQ(k.robots[0].model->joint_names()[0], "joint_a1");
+  EXPECT_EQ(k.trigger.output, 1);
+  EXPECT_NEAR(k.trigger.wait, 1.0, 1e-15);
+  EXPECT_NEAR(k.home[1], deg2rad(-90), 1e-12);  // KUKA HOME {A2 -90, A3 90}
+  EXPECT_NEAR(k.home[2], deg2rad(90), 1e-12);
+  // KR 16-2 limits from its URDF (README: -155/+35 on A2, 615 deg/s on A6).
+  EXPECT_NEAR(k.axis_lower()[1], deg2rad(-155), 1e-9);
+  EXPECT_NEAR(k.axis_upper()[1], deg2rad(35), 1e-9);
+  EXPECT_NEAR(k.axis_speeds()[5], deg2rad(615), 1e-6);
+  io::RobotProgram prog;
+  describe_program_axes(k, 0, true, prog);
+  ASSERT_EQ(prog.joint_names.size(), 7u);
+  EXPECT_EQ(prog.joint_names[5], "joint_a6");
+  EXPECT_EQ(prog.joint_names[6], "turntable");
+  EXPECT_NEAR(prog.upper[6], std::numbers::pi, 1e-12);
+
+  const Cell f = cell_by_name_or_file("fanuc-fixed", kData, kPart);
+  EXPECT_EQ(f.controller, io::ControllerFamily::kFanuc);
+  EXPECT_EQ(f.num_axes(), 6);
+  EXPECT_EQ(f.part.mount, PartMount::kTable);
+  EXPECT_NEAR(f.axis_upper()[1], deg2rad(90), 1e-9);    // soft limit (URDF: 160)
+  EXPECT_NEAR(f.axis_lower()[2], deg2rad(-100), 1e-9);  // soft limit (URDF: -185)
+  EXPECT_NEAR(f.axis_upper()[2], 4.766843, 1e-9);       // the URDF's own value kept
+  EXPECT_NEAR(f.axis_speeds()[0], deg2rad(195), 1e-5);
+  // The views in the scanner robot's base frame: the base is at the origin, so they equal
+  // world_T_scanner; in the part frame they equal part_T_scanner.
+  const auto lists = view_pose_lists(f, {f.home});
+  ASSERT_EQ(lists.size(), 2u);
+  EXPECT_EQ(lists[0].frame_id, "part");
+  EXPECT_EQ(lists[1].frame_id, "base_link");
+  EXPECT_TRUE(lists[0].poses[0].isApprox(f.part_T_scanner(f.home), 1e-12));
+  EXPECT_TRUE(lists[1].poses[0].isApprox(f.world_T_scanner(f.home), 1e-12));
+  // Bundled defaults: a cell without the new keys is ABB with the default trigger.
+  const Cell a = cell_by_name_or_file("abb-dual", kData, kPart);
+  EXPECT_EQ(a.controller, io::ControllerFamily::kAbb);
+  EXPECT_EQ(a.trigger.output, io::CaptureTrigger{}.output);
+}
+
+TEST(Cell, ControllerTriggerAndSoftLimitErrors) {
+  const auto dir = temp_dir();
+  struct Case {
+    std::string name, extra, expect;
+  };
+  const Case cases[] = {
+      {"family.yaml", "controller: yaskawa", "unknown family 'yaskawa'"},
+      {"trigkey.yaml", "capture_trigger: {output: 2, wiat_s: 1}", "unknown key 'wiat_s'"},
+      {"trigmap.yaml", "capture_trigger: 3", "expected a map"},
+      {"trigout.yaml", "capture_trigger: {output: 0}", "output must be >= 1"},
+      {"trigint.yaml", "capture_trigger: {output: 1.5}", "expected an integer"},
+      {"trigwait.yaml", "capture_trigger: {wait_s: -1}", "wait must be >= 0"},
+      {"trigok.yaml", "controller: fanuc\ncapture_trigger: {output: 7, done_input: 3, wait_s: 0.5}",
+       ""},
+  };
+  for (const Case& c : cases) {
+    const auto p = dir / c.name;
+    const std::string& extra = c.extra;
+    std::ofstream(p) << yaml_cell("part: {table: {}}", extra);
+    const std::string msg = error_of(p);
+    if (c.expect.empty()) {
+      EXPECT_EQ(msg, "") << c.name;
+      const Cell cell = load_cell(p, kPart);
+      EXPECT_EQ(cell.controller, io::ControllerFamily::kFanuc);
+      EXPECT_EQ(cell.trigger.output, 7);
+      EXPECT_EQ(cell.trigger.done_input, 3);
+      EXPECT_NEAR(cell.trigger.wait, 0.5, 1e-15);
+      EXPECT_NEAR(cell.trigger.pulse, io::CaptureTrigger{}.pulse, 1e-15);  // default kept
+      continue;
+    }
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind(p.string() + ": ", 0), 0u) << msg;
+  }
+  // Soft limits: inside the URDF range, six pairs; robot entries reject unknown keys.
+  const auto u = (kData / "robots/abb_irb6700_235_265/abb_irb6700_235_265.urdf").string();
+  const auto robot = [&](const std::string& more) {
+    return "robots:\n  - {name: arm, urdf: " + u + ", opw: irb6700_235_265" + more +
+           "}\nscanner: {robot: arm}\npart: {table: {}}\n";
+  };
+  const Case limits[] = {
+      {"wide.yaml",
+       ", limits_deg: [[-180, 170], [-65, 85], [-180, 70], [-300, 300], [-130, 130], "
+       "[-360, 360]]",
+       "outside the URDF range"},
+      {"five.yaml", ", limits_deg: [[-10, 10], [-10, 10], [-10, 10], [-10, 10], [-10, 10]]",
+       "6 [lower, upper] pairs"},
+      {"order.yaml",
+       ", limits_deg: [[10, -10], [-10, 10], [-10, 10], [-10, 10], [-10, 10], [-10, 10]]",
+       "lower above upper"},
+      {"robotkey.yaml", ", limit_deg: 3", "unknown key 'limit_deg'"},
+  };
+  for (const Case& c : limits) {
+    const auto p = dir / c.name;
+    std::ofstream(p) << robot(c.extra);
+    const std::string msg = error_of(p);
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+  }
+  const auto p = dir / "narrow.yaml";
+  std::ofstream(p) << robot(
+      ", limits_deg: [[-90, 90], [-65, 85], [-180, 70], [-300, 300], [-130, 130], [-360, 360]]");
+  const Cell c = load_cell(p, kPart);
+  EXPECT_NEAR(c.axis_lower()[0], deg2rad(-90), 1e-12);
+  EXPECT_NEAR(c.axis_upper()[0], deg2rad(90), 1e-12);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cell, TableMountAndFileLookup) {
   const auto dir = temp_dir();
   const auto p = dir / "table.yaml";

@@ -132,6 +132,39 @@ TEST(RobotModel, ChainFkEqualsPublishedValues) {
   }
 }
 
+// KUKA KR 16-2 and FANUC M-20iA (data/robots, copied from ../shared/robots): the URDF chain
+// against the published values and against the OPW presets on random configurations.
+TEST(RobotModel, KukaAndFanucChainsMatchPublishedValuesAndOpw) {
+  const std::pair<std::filesystem::path, const test_data::PublishedFkOne*> robots[] = {
+      {kData / "kuka_kr16_2" / "kuka_kr16_2.urdf", test_data::kPublishedFkKr16},
+      {kData / "fanuc_m20ia" / "fanuc_m20ia.urdf", test_data::kPublishedFkM20ia}};
+  const OpwParameters opw[] = {OpwParameters::kr16_2(), OpwParameters::m20ia()};
+  const JointLimits limits[] = {JointLimits::kr16_2(), JointLimits::m20ia()};
+  for (int r = 0; r < 2; ++r) {
+    const RobotModel m = RobotModel::load(robots[r].first);
+    ASSERT_EQ(m.dof(), 6);
+    for (int k = 0; k < 5; ++k) {
+      const auto& c = robots[r].second[k];
+      const Iso3 t = m.tip_pose(c.q);
+      EXPECT_LT((t.translation() - c.p).norm(), 1e-9) << robots[r].first << " case " << k;
+      EXPECT_LT((t.linear() - c.quat.toRotationMatrix()).norm(), 1e-9);
+    }
+    Rng rng(derive_seed(43, static_cast<std::uint64_t>(r)));
+    for (int k = 0; k < 500; ++k) {
+      Joints q;
+      for (double& v : q) v = (2.0 * uniform01(rng) - 1.0) * 2.0 * std::numbers::pi;
+      EXPECT_LT(pose_error(m.tip_pose(q), forward_kinematics(opw[r], q)), 1e-9);
+    }
+    // The URDF limits are the datasheet values of the README (URDF rounding: 1e-5 rad).
+    const JointLimits u = m.limits();
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(u.lower[i], limits[r].lower[i], 1e-5) << i;
+      EXPECT_NEAR(u.upper[i], limits[r].upper[i], 1e-5) << i;
+      EXPECT_NEAR(u.max_speed[i], limits[r].max_speed[i], 1e-5) << i;
+    }
+  }
+}
+
 TEST(RobotModel, MimicLinksFollowJoint2) {
   // Written out from the URDF text: joint_1 at z 0.78 about z; cylinder_joint at
   // (-0.349, -0.194, -0.142) in link_1 about y by -0.25 q2; piston_joint at rpy(0.20897, 0, -pi/2)
