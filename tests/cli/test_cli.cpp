@@ -221,6 +221,55 @@ TEST_F(Cli, PlanInTheBundledCellWritesRobotPrograms) {
   EXPECT_EQ(moves, waypoints);
 }
 
+TEST_F(Cli, PlanInTheKukaAndFanucCellsWritesKrlTpAndRosFiles) {
+  struct Case {
+    const char* cell;
+    const char* controller;
+    std::vector<std::string> programs;  // besides the CSV and the ROS files
+    const char* target;                 // what starts one joint target in the program text
+  };
+  const Case cases[] = {{"kuka-turntable", "kuka", {"plan.src", "plan.dat"}, "DECL E6AXIS XP"},
+                        {"fanuc-fixed", "fanuc", {"PLAN.ls"}, "P["}};
+  for (const Case& c : cases) {
+    const CliRun r = run("plan " + p("cup.ply") + " --delta 3mm --cell " + c.cell +
+                         " --scp-time 2s --tour-time 2s -o " + p("plan.json") + " -q");
+    ASSERT_EQ(r.code, 0) << c.cell << ": " << r.err;
+    std::ifstream in(p("plan.json"));
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["cell"]["controller"], c.controller);
+    EXPECT_EQ(j["cell"]["paths"]["failed"], 0) << c.cell;
+    std::vector<std::string> listed;
+    for (const auto& f : j["cell"]["programs"])
+      listed.push_back(fs::path(f.get<std::string>()).filename());
+    std::vector<std::string> want = c.programs;
+    for (const char* f : {"plan_trajectory.csv", "plan_views_part.yaml",
+                          "plan_views_base_link.yaml", "plan_trajectory_T_ROB1.yaml"})
+      want.emplace_back(f);
+    for (const auto& f : want) {
+      EXPECT_TRUE(fs::exists(p(f))) << c.cell << " " << f;
+      EXPECT_NE(std::find(listed.begin(), listed.end(), f), listed.end()) << c.cell << " " << f;
+    }
+    // One joint target per waypoint of the legs; one pose per selected view.
+    std::size_t waypoints = 0;
+    for (const auto& leg : j["cell"]["paths"]["legs"]) waypoints += leg["waypoints"].size();
+    std::ifstream prog(p(c.programs.back()));  // plan.dat or PLAN.ls: the joint targets
+    const std::string text((std::istreambuf_iterator<char>(prog)), {});
+    std::size_t targets = 0;
+    for (std::size_t at = text.find(std::string("\n") + c.target); at != std::string::npos;
+         at = text.find(std::string("\n") + c.target, at + 1))
+      ++targets;
+    EXPECT_EQ(targets, waypoints) << c.cell;
+    std::ifstream poses(p("plan_views_part.yaml"));
+    const std::string ptext((std::istreambuf_iterator<char>(poses)), {});
+    std::size_t items = 0;
+    for (std::size_t at = ptext.find("- position:"); at != std::string::npos;
+         at = ptext.find("- position:", at + 1))
+      ++items;
+    EXPECT_EQ(items, j["cell"]["selected"]["count"].get<std::size_t>()) << c.cell;
+    for (const auto& f : want) fs::remove(p(f));
+  }
+}
+
 TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
   {
     std::ofstream f(p("bad_cell.yaml"));
