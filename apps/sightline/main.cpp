@@ -109,8 +109,10 @@ int main(int argc, char** argv) {
       ->add_option("--certify-method", plan.certify_method,
                    "Exact set cover: branch-and-bound (default) or integer-program (CBC)")
       ->check(CLI::IsMember({"branch-and-bound", "integer-program"}));
-  plan_cmd->add_option("--cell", plan.cell,
-                       "Robot cell: abb-dual, single-turntable or a cell YAML (docs/cell.md)");
+  plan_cmd->add_option(
+      "--cell", plan.cell,
+      "Robot cell: abb-dual, single-turntable, kuka-turntable, fanuc-fixed or a cell YAML "
+      "(docs/cell.md)");
   plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");
   plan_cmd->add_option("--path-time", plan.path_time, "Time limit of each RRT-Connect path");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
