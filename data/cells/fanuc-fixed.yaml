@@ -3,7 +3,7 @@
 # data/robots/fanuc_m20ia (ros-industrial/fanuc, BSD-3-Clause). Metres, degrees.
 name: fanuc-fixed
 controller: fanuc
-capture_trigger: {output: 1, pulse_s: 0.1, settle_s: 0.2, wait_s: 1.0, done_input: 0}
+capture_trigger: {output: 1, pulse_s: 0.1, settle_s: 0.2, wait_s: 0.8, done_input: 0}
 robots:
   - name: scanner_arm
     urdf: ../robots/fanuc_m20ia/fanuc_m20ia.urdf

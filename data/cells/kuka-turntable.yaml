@@ -4,7 +4,7 @@
 # (ros-industrial/kuka_experimental, Apache-2.0). Metres, degrees.
 name: kuka-turntable
 controller: kuka
-capture_trigger: {output: 1, pulse_s: 0.1, settle_s: 0.2, wait_s: 1.0, done_input: 0}
+capture_trigger: {output: 1, pulse_s: 0.1, settle_s: 0.2, wait_s: 0.8, done_input: 0}
 robots:
   - name: scanner_arm
     urdf: ../robots/kuka_kr16_2/kuka_kr16_2.urdf

@@ -361,7 +361,7 @@ TEST(TpProgram, JointTargetsWithTheJ2J3CouplingCapturesInTourOrder) {
     EXPECT_EQ(t.mn[i++].rfind("  ! capture", 0), 0u);
     EXPECT_EQ(t.mn[i++], "  WAIT   0.20(sec) ;");
     EXPECT_EQ(t.mn[i++], "  DO[2]=PULSE,0.10sec ;");
-    EXPECT_EQ(t.mn[i++], "  WAIT   1.00(sec) ;");
+    EXPECT_EQ(t.mn[i++], "  WAIT   0.80(sec) ;");
     EXPECT_EQ(t.mn[i++], "  WAIT DI[7]=ON    ;");
   }
   EXPECT_EQ(i, t.mn.size());

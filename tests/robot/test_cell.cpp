@@ -121,7 +121,7 @@ TEST(Cell, KukaTurntableAndFanucFixedAsWritten) {
   EXPECT_EQ(k.robots[0].opw_preset, "kr16_2");
   EXPECT_EQ(k.robots[0].model->joint_names()[0], "joint_a1");
   EXPECT_EQ(k.trigger.output, 1);
-  EXPECT_NEAR(k.trigger.wait, 1.0, 1e-15);
+  EXPECT_NEAR(k.trigger.wait, 0.8, 1e-15);
   EXPECT_NEAR(k.home[1], deg2rad(-90), 1e-12);  // KUKA HOME {A2 -90, A3 90}
   EXPECT_NEAR(k.home[2], deg2rad(90), 1e-12);
   // KR 16-2 limits from its URDF (README: -155/+35 on A2, 615 deg/s on A6).

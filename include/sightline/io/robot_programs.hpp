@@ -28,7 +28,8 @@ struct CaptureTrigger {
   int output = 1;       // digital output number, >= 1
   double pulse = 0.1;   // s, pulse length, > 0
   double settle = 0.2;  // s, wait between the stop and the pulse, >= 0
-  double wait = 1.0;    // s, wait after the pulse (the exposure), >= 0
+  double wait = 0.8;    // s, wait after the pulse (the exposure), >= 0; settle + wait = 1 s,
+                        // the cycle-time model's default capture time
   int done_input = 0;   // digital input waited for after `wait` (capture done); 0 = none
 
   /// The problem in words, empty if fine.
@@ -39,8 +40,8 @@ struct ProgramWaypoint {
   std::vector<double> joints;    // rad, exactly 6 axes
   bool capture = false;          // the robot stops here (fine) and the scanner captures
   std::vector<double> external;  // rad, external axes (e.g. a turntable) driven by this task:
-                                 // written as eax_a.. in degrees (at most 6; others 9E9)
-  double time = 0.0;             // s from the program start (only written to the CSV)
+                                 // degrees as RAPID eax_a.. (others 9E9) / KRL E1..; at most 6
+  double time = 0.0;             // s from the program start (CSV and ROS trajectory only)
 };
 
 /// One robot's program: a list of legs (e.g. the path to each view), each a list of waypoints.
