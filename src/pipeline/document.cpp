@@ -197,6 +197,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   tour["leg_seconds"] = cp.tour.tour.leg_costs;
   tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
   return json{{"name", cell.name},
+              {"controller", io::to_string(cell.controller)},
               {"axes", cell.axis_names()},
               {"home", cell.home},
               {"candidates", cp.candidates},
@@ -281,11 +282,19 @@ std::vector<std::string> write_plan(const std::filesystem::path& plan_json, cons
   if (!fs::is_directory(dir, ec))
     throw Error(with_file(plan_json.string(), "the folder " + dir.string() + " does not exist"));
   std::vector<std::string> files;
-  if (plan.cell_plan && plan.cell_plan->failed_legs == 0) {
-    for (const auto& f : io::write_rapid_modules(dir, plan.programs)) files.push_back(f.string());
-    const fs::path csv = dir / (plan_json.stem().string() + "_trajectory.csv");
+  if (plan.cell && plan.cell_plan && plan.cell_plan->failed_legs == 0) {
+    // The cell's controller family (RAPID, KRL or TP) with its capture trigger; ROS exports.
+    const Cell& cell = *plan.cell;
+    const std::string stem = plan_json.stem().string();
+    for (const auto& f :
+         io::write_robot_programs(dir, stem, cell.controller, plan.programs, cell.trigger))
+      files.push_back(f.string());
+    const fs::path csv = dir / (stem + "_trajectory.csv");
     io::write_trajectory_csv(csv, plan.programs);
     files.push_back(csv.string());
+    for (const auto& f : io::write_ros_exports(
+             dir, stem, view_pose_lists(cell, plan.cell_plan->configurations), plan.programs))
+      files.push_back(f.string());
   }
   io::write_text_atomically(plan_json, plan_document(part, plan, files));
   return files;

@@ -132,6 +132,8 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
     io::RobotProgram prog;
     prog.task = "T_ROB" + std::to_string(t + 1);
     prog.robot = cell.robots[std::size_t(robots[t])].name;
+    // Joint names and controller ranges (KRL/TP range checks, ROS trajectory).
+    describe_program_axes(cell, robots[t], t == 0 && cell.turntable_axis() >= 0, prog);
     double clock = 0;
     for (std::size_t l = 0; l < cp.legs.size(); ++l) {
       const auto& waypoints =

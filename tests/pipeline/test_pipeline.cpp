@@ -254,7 +254,9 @@ TEST(RobotPrograms, FollowTheCellPlan) {
   // Written beside the plan, listed in it.
   const fs::path dir = temp_dir("programs");
   const auto files = write_plan(dir / "plan.json", part, plan);
-  EXPECT_EQ(files.size(), cell.robots.size() + 1);  // a module per robot + the trajectory CSV
+  // A RAPID module per robot, the trajectory CSV, the views as ROS pose lists (part and base
+  // frames) and a ROS joint trajectory per robot.
+  EXPECT_EQ(files.size(), cell.robots.size() + 1 + 2 + cell.robots.size());
   for (const auto& f : files) EXPECT_TRUE(fs::exists(f)) << f;
   std::ifstream in(dir / "plan.json");
   const auto j = nlohmann::json::parse(in);
