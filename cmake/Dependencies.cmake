@@ -26,12 +26,27 @@ if(SIGHTLINE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
+# Helper: sightline_include_root(NAME OUT): a folder holding only include/sightline/NAME (a link).
+function(sightline_include_root name out)
+  set(root ${CMAKE_BINARY_DIR}/include_roots/${name})
+  if(NOT EXISTS ${root}/sightline/${name})
+    file(MAKE_DIRECTORY ${root}/sightline)
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/sightline/${name} ${root}/sightline/${name}
+         SYMBOLIC)
+  endif()
+  set(${out} ${root} PARENT_SCOPE)
+endfunction()
+
 # Helper: sightline_add_stage(NAME SOURCES... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 function(sightline_add_stage name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(sightline_${name} STATIC ${ARG_SOURCES})
-  target_include_directories(sightline_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include
-                                               PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  # Layering enforced by the build: each stage exports an include root holding only its own
+  # headers (a link to include/sightline/<name>), so a stage, test or app sees the headers of the
+  # stages it links (and their public dependencies) and an include of an undeclared stage fails
+  # to compile. docs/architecture.md.
+  sightline_include_root(${name} root)
+  target_include_directories(sightline_${name} PUBLIC ${root} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(sightline_${name} PUBLIC Eigen3::Eigen ${ARG_PUBLIC_DEPS}
                                           PRIVATE sightline_warnings ${ARG_PRIVATE_DEPS})
   set_target_properties(sightline_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)

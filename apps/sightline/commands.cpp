@@ -114,7 +114,7 @@ int run_sample(const CommonOptions& common, const std::string& mesh_path,
   control.cancel = cancel;
   control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
   const Part part = Part::load(mesh_path, settings, control);
-  io::write_points_ply(output, part.points());
+  io::write_points_ply(output, part.points().positions, part.points().normals);
   progress.say("wrote {}", output);
   if (common.json) {
     print_json(json{{"file", mesh_path},
