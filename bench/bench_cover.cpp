@@ -20,10 +20,7 @@
 #include <vector>
 
 #include "sightline/cover/set_cover.hpp"
-#include "sightline/mesh/mesh_io.hpp"
-#include "sightline/planner/view_planner.hpp"
-#include "sightline/raycast/ray_caster.hpp"
-#include "sightline/sampling/surface_points.hpp"
+#include "sightline/pipeline/plan.hpp"
 
 using namespace sightline;
 namespace fs = std::filesystem;
@@ -80,7 +77,6 @@ int main(int argc, char** argv) {
       files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  const ScannerModel scanner = ScannerModel::gocator3520();
   int optimal_count = 0, proved = 0, proved_by_exact = 0, paper_equal = 0;
   std::vector<double> new_seconds, paper_seconds;
   for (const fs::path& file : files) {
@@ -88,17 +84,12 @@ int main(int argc, char** argv) {
     if (file.extension() == ".csc") {
       a = read_matrix(file);
     } else {
-      MeshLoadOptions mo;
-      mo.fit_length = 0.2;
-      const MeshLoadResult loaded = load_mesh(file, mo);
-      const auto caster = make_embree_caster(loaded.mesh);
-      SamplingOptions so;
-      so.seed = 1;
-      const SamplingResult sampled = sample_surface(loaded.mesh, so);
-      const SimulationScene scene(sampled.points, *caster);
-      ViewPlannerOptions po;
-      const ViewPlan plan = plan_views(loaded.mesh, scene, scanner, po);
-      a = plan.candidates.visibility;
+      PartSettings ps;  // the library's pipeline, evaluation only (coverage 0)
+      ps.fit_length = 0.2;
+      const Part part = Part::load(file, ps);
+      PlanSettings settings;
+      settings.coverage = 0;
+      a = plan_part(part, settings).views.candidates.visibility;
     }
     if (!dump.empty()) write_matrix(dump / (file.stem().string() + ".csc"), a);
 

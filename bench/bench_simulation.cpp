@@ -10,10 +10,7 @@
 #include <vector>
 
 #include "sightline/core/random.hpp"
-#include "sightline/mesh/mesh_io.hpp"
-#include "sightline/raycast/ray_caster.hpp"
-#include "sightline/sampling/surface_points.hpp"
-#include "sightline/visibility/simulation.hpp"
+#include "sightline/pipeline/part.hpp"
 
 using namespace sightline;
 
@@ -29,15 +26,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_simulation: %s not found\n", path.c_str());
     return 2;
   }
-  MeshLoadOptions mo;
-  mo.fit_length = 0.2;
-  const MeshLoadResult loaded = load_mesh(path, mo);
-  SamplingOptions so;
-  so.delta_max = 1e-3;
-  const SurfacePoints pts = sample_surface(loaded.mesh, so).points;
-  const auto caster = make_embree_caster(loaded.mesh);
-  const SimulationScene scene(pts, *caster);
-  const ScannerModel scanner = ScannerModel::gocator3520();
+  PartSettings ps;  // the library's pipeline: 200 mm, 1 mm, the Gocator preset
+  ps.fit_length = 0.2;
+  const Part part = Part::load(path, ps);
+  const SurfacePoints& pts = part.points();
+  const SimulationScene& scene = part.scene();
+  const ScannerModel& scanner = part.scanner();
   const double r_mid =
       0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
   SimulationOptions sim;
@@ -86,7 +80,7 @@ int main(int argc, char** argv) {
       " \"rays_per_view_mean\": %.1f,\n"
       " \"batch100_seconds_1thread\": %.4f, \"batch100_seconds_2threads\": %.4f,\n"
       " \"rays_per_second_1thread\": %.4g, \"rays_per_second_2threads\": %.4g}\n",
-      path.c_str(), pts.size(), loaded.mesh.num_triangles(), views.size(), one_view_1, one_view_2,
+      path.c_str(), pts.size(), part.mesh().num_triangles(), views.size(), one_view_1, one_view_2,
       double(rays) / views.size(), b1, b2, double(rays) / b1, double(rays) / b2);
   return 0;
 }

@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
+#include <thread>
 #include <optional>
 
 #include <algorithm>
@@ -352,6 +354,41 @@ TEST_F(Cli, PlanInTheKukaAndFanucCellsWritesKrlTpAndRosFiles) {
     EXPECT_EQ(items, j["cell"]["selected"]["count"].get<std::size_t>()) << c.cell;
     for (const auto& f : want) fs::remove(p(f));
   }
+}
+
+// Ctrl-C stops a long plan: the process ends soon after the signal with exit code 130, says so on
+// stderr, and writes nothing.
+TEST_F(Cli, InterruptStopsAPlanAndWritesNothing) {
+  TriangleMesh big = shapes::cup(0.06, 0.12, 0.004, 32);
+  big.transform(4000.0, Vec3::Zero());  // a 480 mm cup, in millimetres: several seconds at 1 mm
+  save_mesh_ply(dir_ / "big.ply", big);
+  const std::string err = p("interrupt.err");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen(err.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    const std::string mesh = p("big.ply"), out = p("big_plan.json");
+    ::execl(SIGHTLINE_CLI, SIGHTLINE_CLI, "plan", mesh.c_str(), "--delta", "1mm", "-o",
+            out.c_str(), static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the plan finished before the interrupt";
+  const auto sent = std::chrono::steady_clock::now();
+  ::kill(pid, SIGINT);
+  ::waitpid(pid, &status, 0);
+  const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_LT(after, 3.0);  // target 1 s; generous on a loaded machine
+  std::ifstream e(err);
+  const std::string text((std::istreambuf_iterator<char>(e)), {});
+  EXPECT_NE(text.find("interrupted; nothing was written"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(p("big_plan.json")));
+  for (const auto& f : fs::directory_iterator(dir_))
+    EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
 }
 
 TEST_F(Cli, BadCellFileIsAOneLineErrorAndNoPlan) {
