@@ -269,6 +269,18 @@ TEST(Cell, ErrorsNameTheFileOnOneLine) {
       {"homelimits.yaml", yaml_cell("part: {table: {}}", "home: [0, 100, 0, 0, 0, 0]"), "limits"},
       {"key.yaml", yaml_cell("part: {table: {}}", "obstacle: {}"), "unknown key 'obstacle'"},
       {"valid.yaml", yaml_cell("part: {table: {}}"), ""},
+      // A typo in a nested map is an error, not a silent default.
+      {"turntable.yaml", yaml_cell("part: {turntable: {sped_deg: 90}}"),
+       "part.turntable: unknown key 'sped_deg'"},
+      {"scannerkey.yaml",
+       [] {
+         std::string t = yaml_cell("part: {table: {}}");
+         t.replace(t.find("scanner: {"), 10, "scanner: {bx: 1, ");
+         return t;
+       }(),
+       "scanner: unknown key 'bx'"},
+      {"floor.yaml", yaml_cell("part: {table: {}}", "obstacles: {floor: {zz: 0}}"),
+       "obstacles.floor: unknown key 'zz'"},
       {"opw.yaml",
        "robots:\n  - {name: a, urdf: " + u46 +
            ", opw: irb6700_235_265}\nscanner: {robot: a}\npart: {table: {}}\n",
