@@ -96,12 +96,11 @@ std::vector<HalfEdge> sorted_half_edges(const std::vector<Tri>& tris) {
 
 }  // namespace
 
-TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& stats) {
-  const std::size_t nv = input.vertices.size();
-  if (const std::string problem = input.validate(); !problem.empty()) throw Error(problem);
-  stats.input_triangles = input.triangles.size();
+namespace {
 
-  // 1. Merge exactly coincident vertices: the representative is the lowest index.
+// Step 1: the representative of every vertex among exactly coincident ones (the lowest index).
+std::vector<std::uint32_t> merged_vertices(const TriangleMesh& input) {
+  const std::size_t nv = input.vertices.size();
   std::vector<std::uint32_t> order(nv);
   std::iota(order.begin(), order.end(), 0U);
   const auto less = [&](std::uint32_t a, std::uint32_t b) {
@@ -123,7 +122,13 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
     i = j;
   }
 
-  // 2. Degenerate triangles: repeated index after merging, or (numerically) zero area.
+  return rep;
+}
+
+// Step 2: the triangles over the representatives, without the degenerate ones.
+std::vector<Tri> nondegenerate_triangles(const TriangleMesh& input,
+                                         const std::vector<std::uint32_t>& rep,
+                                         MeshStatistics& stats) {
   std::vector<Tri> tris;
   tris.reserve(input.triangles.size());
   stats.degenerate_dropped = 0;
@@ -146,58 +151,78 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
     tris.push_back(t);
   }
 
-  // 3. Duplicates: same vertex set (any order and winding); the first one stays.
-  {
-    std::vector<std::pair<Tri, std::uint32_t>> keys(tris.size());
-    for (std::size_t t = 0; t < tris.size(); ++t) {
-      Tri k = tris[t];
-      std::sort(k.begin(), k.end());
-      keys[t] = {k, static_cast<std::uint32_t>(t)};
-    }
-    std::sort(keys.begin(), keys.end());
-    std::vector<char> keep(tris.size(), 1);
-    for (std::size_t i = 1; i < keys.size(); ++i) {
-      if (keys[i].first == keys[i - 1].first) keep[keys[i].second] = 0;
-    }
-    std::vector<Tri> kept;
-    kept.reserve(tris.size());
-    for (std::size_t t = 0; t < tris.size(); ++t) {
-      if (keep[t]) kept.push_back(tris[t]);
-    }
-    stats.duplicates_dropped = tris.size() - kept.size();
-    tris.swap(kept);
-  }
+  return tris;
+}
 
-  // 4. Drop unreferenced vertices, keeping the input order.
+// Step 3: duplicates (the same vertex set, any order and winding) dropped; the first one stays.
+void drop_duplicate_triangles(std::vector<Tri>& tris, MeshStatistics& stats) {
+  std::vector<std::pair<Tri, std::uint32_t>> keys(tris.size());
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    Tri k = tris[t];
+    std::sort(k.begin(), k.end());
+    keys[t] = {k, static_cast<std::uint32_t>(t)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<char> keep(tris.size(), 1);
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    if (keys[i].first == keys[i - 1].first) keep[keys[i].second] = 0;
+  }
+  std::vector<Tri> kept;
+  kept.reserve(tris.size());
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    if (keep[t]) kept.push_back(tris[t]);
+  }
+  stats.duplicates_dropped = tris.size() - kept.size();
+  tris.swap(kept);
+}
+
+// Step 4: unreferenced vertices dropped, keeping the input order.
+TriangleMesh compact_vertices(const TriangleMesh& input, std::vector<Tri> tris) {
+  const std::size_t nv = input.vertices.size();
   TriangleMesh out;
-  {
-    std::vector<std::uint32_t> remap(nv, std::numeric_limits<std::uint32_t>::max());
-    for (const Tri& t : tris) {
-      for (const std::uint32_t v : t) remap[v] = 0;
-    }
-    for (std::size_t v = 0; v < nv; ++v) {
-      if (remap[v] == 0) {
-        remap[v] = static_cast<std::uint32_t>(out.vertices.size());
-        out.vertices.push_back(input.vertices[v]);
-      }
-    }
-    for (Tri& t : tris) {
-      for (std::uint32_t& v : t) v = remap[v];
-    }
-    out.triangles = std::move(tris);
+  std::vector<std::uint32_t> remap(nv, std::numeric_limits<std::uint32_t>::max());
+  for (const Tri& t : tris) {
+    for (const std::uint32_t v : t) remap[v] = 0;
   }
-  const std::size_t nt = out.triangles.size();
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (remap[v] == 0) {
+      remap[v] = static_cast<std::uint32_t>(out.vertices.size());
+      out.vertices.push_back(input.vertices[v]);
+    }
+  }
+  for (Tri& t : tris) {
+    for (std::uint32_t& v : t) v = remap[v];
+  }
+  out.triangles = std::move(tris);
 
-  // 5. Topology: edge groups, components.
+  return out;
+}
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Step 5: edge groups and components. Per triangle side k: the neighbour across a manifold edge
+// and whether the two traverse it in the same direction (i.e. disagree in winding).
+struct Topology {
+  std::vector<std::array<std::uint32_t, 3>> nbr;
+  std::vector<std::array<char, 3>> same_dir;
+  std::vector<char> nbr_count;
+  std::vector<std::size_t> comp;  // component root of each triangle
+  std::vector<char> comp_open;    // by root: has a boundary or non-manifold edge
+};
+
+Topology topology(const TriangleMesh& out, MeshStatistics& stats) {
+  const std::size_t nt = out.triangles.size();
+  Topology topo;
   const std::vector<HalfEdge> edges = sorted_half_edges(out.triangles);
-  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  // Per triangle side k: the neighbour across a manifold edge and whether the two traverse the
-  // edge in the same direction (i.e. disagree in winding).
-  std::vector<std::array<std::uint32_t, 3>> nbr(nt, {kNone, kNone, kNone});
-  std::vector<std::array<char, 3>> same_dir(nt, {0, 0, 0});
-  std::vector<char> nbr_count(nt, 0);
+  auto& nbr = topo.nbr;
+  auto& same_dir = topo.same_dir;
+  auto& nbr_count = topo.nbr_count;
+  nbr.assign(nt, {kNone, kNone, kNone});
+  same_dir.assign(nt, {0, 0, 0});
+  nbr_count.assign(nt, 0);
   DisjointSets sets(nt);
-  std::vector<char> comp_open(nt, 0);  // indexed by root: has a boundary or non-manifold edge
+  auto& comp_open = topo.comp_open;
+  comp_open.assign(nt, 0);
   stats.boundary_edges = stats.non_manifold_edges = stats.inconsistent_edges = 0;
   std::vector<std::pair<std::size_t, std::size_t>> open_edges;  // [begin, end) groups not manifold
   for (std::size_t i = 0; i < edges.size();) {
@@ -223,7 +248,8 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
     }
     i = j;
   }
-  std::vector<std::size_t> comp(nt);
+  auto& comp = topo.comp;
+  comp.resize(nt);
   stats.components = 0;
   for (std::size_t t = 0; t < nt; ++t) {
     comp[t] = sets.find(t);
@@ -231,73 +257,94 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
   }
   for (const auto& [b, e] : open_edges) comp_open[comp[edges[b].tri]] = 1;
 
+  return topo;
+}
+
+// Step 6: orientation.
+void orient_components(TriangleMesh& out, const Topology& topo, MeshStatistics& stats) {
+  const std::size_t nt = out.triangles.size();
+  const auto& nbr = topo.nbr;
+  const auto& same_dir = topo.same_dir;
+  const auto& nbr_count = topo.nbr_count;
+  const auto& comp = topo.comp;
+  const auto& comp_open = topo.comp_open;
   // 6. Orientation. BFS over manifold edges from the lowest-index unvisited triangle, flipping
   // each neighbour to agree with the triangle it is reached from. A patch (the triangles one BFS
   // reaches) then keeps the orientation of the majority of its input triangles (ties: the
   // seed's). A closed component (no boundary or non-manifold edge, hence one patch) is finally
   // flipped as a whole if its signed volume is negative, so its normals point outward. Open
   // components have no inside: they keep their majority orientation.
-  stats.flipped_triangles = 0;
-  if (orient && nt > 0) {
-    std::vector<char> flip(nt, 0);
-    std::vector<char> seen(nt, 0);
-    std::vector<std::uint32_t> queue;
-    for (std::size_t s = 0; s < nt; ++s) {
-      if (seen[s]) continue;
-      queue.clear();
-      queue.push_back(static_cast<std::uint32_t>(s));
-      seen[s] = 1;
-      std::size_t flipped = 0;
-      for (std::size_t q = 0; q < queue.size(); ++q) {
-        const std::uint32_t t = queue[q];
-        for (int k = 0; k < nbr_count[t]; ++k) {
-          const std::uint32_t u = nbr[t][k];
-          if (seen[u]) continue;
-          seen[u] = 1;
-          flip[u] = static_cast<char>(flip[t] ^ same_dir[t][k]);
-          flipped += flip[u];
-          queue.push_back(u);
-        }
-      }
-      if (2 * flipped > queue.size()) {
-        for (const std::uint32_t t : queue) flip[t] = static_cast<char>(!flip[t]);
-      }
-    }
-    // Signed volume per closed component, about the component's first vertex (less cancellation).
-    std::vector<double> volume(nt, 0.0);
-    std::vector<std::uint32_t> anchor(nt, kNone);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const std::size_t c = comp[t];
-      if (comp_open[c]) continue;
-      if (anchor[c] == kNone) anchor[c] = out.triangles[t][0];
-      const Vec3& o = out.vertices[anchor[c]];
-      const Vec3 a = out.corner(t, 0) - o;
-      const Vec3 b = out.corner(t, 1) - o;
-      const Vec3 d = out.corner(t, 2) - o;
-      const double v = a.dot(b.cross(d));
-      volume[c] += flip[t] ? -v : v;
-    }
-    for (std::size_t t = 0; t < nt; ++t) {
-      if (!comp_open[comp[t]] && volume[comp[t]] < 0.0) flip[t] = static_cast<char>(!flip[t]);
-    }
-    for (std::size_t t = 0; t < nt; ++t) {
-      if (flip[t]) {
-        std::swap(out.triangles[t][1], out.triangles[t][2]);
-        ++stats.flipped_triangles;
-      }
-    }
-    // Recount the disagreeing manifold edges with the new winding.
-    stats.inconsistent_edges = 0;
-    for (std::size_t t = 0; t < nt; ++t) {
+  std::vector<char> flip(nt, 0);
+  std::vector<char> seen(nt, 0);
+  std::vector<std::uint32_t> queue;
+  for (std::size_t s = 0; s < nt; ++s) {
+    if (seen[s]) continue;
+    queue.clear();
+    queue.push_back(static_cast<std::uint32_t>(s));
+    seen[s] = 1;
+    std::size_t flipped = 0;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::uint32_t t = queue[q];
       for (int k = 0; k < nbr_count[t]; ++k) {
         const std::uint32_t u = nbr[t][k];
-        if (u > t && (same_dir[t][k] ^ flip[t] ^ flip[u])) ++stats.inconsistent_edges;
+        if (seen[u]) continue;
+        seen[u] = 1;
+        flip[u] = static_cast<char>(flip[t] ^ same_dir[t][k]);
+        flipped += flip[u];
+        queue.push_back(u);
       }
     }
+    if (2 * flipped > queue.size()) {
+      for (const std::uint32_t t : queue) flip[t] = static_cast<char>(!flip[t]);
+    }
   }
+  // Signed volume per closed component, about the component's first vertex (less cancellation).
+  std::vector<double> volume(nt, 0.0);
+  std::vector<std::uint32_t> anchor(nt, kNone);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::size_t c = comp[t];
+    if (comp_open[c]) continue;
+    if (anchor[c] == kNone) anchor[c] = out.triangles[t][0];
+    const Vec3& o = out.vertices[anchor[c]];
+    const Vec3 a = out.corner(t, 0) - o;
+    const Vec3 b = out.corner(t, 1) - o;
+    const Vec3 d = out.corner(t, 2) - o;
+    const double v = a.dot(b.cross(d));
+    volume[c] += flip[t] ? -v : v;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!comp_open[comp[t]] && volume[comp[t]] < 0.0) flip[t] = static_cast<char>(!flip[t]);
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (flip[t]) {
+      std::swap(out.triangles[t][1], out.triangles[t][2]);
+      ++stats.flipped_triangles;
+    }
+  }
+  // Recount the disagreeing manifold edges with the new winding.
+  stats.inconsistent_edges = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int k = 0; k < nbr_count[t]; ++k) {
+      const std::uint32_t u = nbr[t][k];
+      if (u > t && (same_dir[t][k] ^ flip[t] ^ flip[u])) ++stats.inconsistent_edges;
+    }
+  }
+}
 
+}  // namespace
+
+TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& stats) {
+  if (const std::string problem = input.validate(); !problem.empty()) throw Error(problem);
+  stats.input_triangles = input.triangles.size();
+  const std::vector<std::uint32_t> rep = merged_vertices(input);
+  std::vector<Tri> tris = nondegenerate_triangles(input, rep, stats);
+  drop_duplicate_triangles(tris, stats);
+  TriangleMesh out = compact_vertices(input, std::move(tris));
+  const Topology topo = topology(out, stats);
+  stats.flipped_triangles = 0;
+  if (orient && !out.triangles.empty()) orient_components(out, topo, stats);
   stats.vertices = out.vertices.size();
-  stats.triangles = nt;
+  stats.triangles = out.triangles.size();
   stats.area = out.area();
   stats.bounds = out.bounds();
   return out;
@@ -308,40 +355,40 @@ namespace {
 // The checks, cleaning and scaling shared by files and in-memory meshes (throws Error without the
 // file name; the callers add it).
 void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResult& result) {
-    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-      if (!mesh.vertices[v].allFinite()) {
-        throw Error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
-                    std::to_string(mesh.vertices[v].x()) + ", " +
-                    std::to_string(mesh.vertices[v].y()) + ", " +
-                    std::to_string(mesh.vertices[v].z()) + ")");
-      }
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (!mesh.vertices[v].allFinite()) {
+      throw Error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
+                  std::to_string(mesh.vertices[v].x()) + ", " +
+                  std::to_string(mesh.vertices[v].y()) + ", " +
+                  std::to_string(mesh.vertices[v].z()) + ")");
     }
-    if (mesh.triangles.empty()) throw Error("no triangles (the file has no faces)");
-    if (mesh.vertices.size() > std::numeric_limits<std::uint32_t>::max()) {
-      throw Error("too many vertices (" + std::to_string(mesh.vertices.size()) + ")");
-    }
+  }
+  if (mesh.triangles.empty()) throw Error("no triangles (the file has no faces)");
+  if (mesh.vertices.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw Error("too many vertices (" + std::to_string(mesh.vertices.size()) + ")");
+  }
 
-    // Clean in file units (exact merging is not disturbed by rounding in the scaling).
-    MeshStatistics& stats = result.stats;
-    result.mesh = clean_mesh(mesh, options.orient, stats);
-    if (result.mesh.triangles.empty()) {
-      throw Error("no triangles left after dropping " + std::to_string(stats.degenerate_dropped) +
-                  " degenerate and " + std::to_string(stats.duplicates_dropped) +
-                  " duplicate triangles");
-    }
-    double scale = options.units == InputUnits::kMillimetre ? 1e-3 : 1.0;
-    Vec3 offset = Vec3::Zero();
-    if (options.fit_length > 0.0) {
-      const BoundingBox b = result.mesh.bounds();
-      const double longest = b.size().maxCoeff();
-      if (!(longest > 0.0)) throw Error("cannot fit: the mesh has zero extent");
-      scale = options.fit_length / longest;
-      offset = -scale * b.center();
-    }
-    for (Vec3& p : result.mesh.vertices) p = scale * p + offset;
-    stats.scale_applied = scale;
-    stats.area = result.mesh.area();
-    stats.bounds = result.mesh.bounds();
+  // Clean in file units (exact merging is not disturbed by rounding in the scaling).
+  MeshStatistics& stats = result.stats;
+  result.mesh = clean_mesh(mesh, options.orient, stats);
+  if (result.mesh.triangles.empty()) {
+    throw Error("no triangles left after dropping " + std::to_string(stats.degenerate_dropped) +
+                " degenerate and " + std::to_string(stats.duplicates_dropped) +
+                " duplicate triangles");
+  }
+  double scale = options.units == InputUnits::kMillimetre ? 1e-3 : 1.0;
+  Vec3 offset = Vec3::Zero();
+  if (options.fit_length > 0.0) {
+    const BoundingBox b = result.mesh.bounds();
+    const double longest = b.size().maxCoeff();
+    if (!(longest > 0.0)) throw Error("cannot fit: the mesh has zero extent");
+    scale = options.fit_length / longest;
+    offset = -scale * b.center();
+  }
+  for (Vec3& p : result.mesh.vertices) p = scale * p + offset;
+  stats.scale_applied = scale;
+  stats.area = result.mesh.area();
+  stats.bounds = result.mesh.bounds();
 }
 
 }  // namespace
