@@ -117,6 +117,28 @@ class SeamMotionValidator : public ob::MotionValidator {
 
 }  // namespace
 
+const char* to_string(PathStatus status) {
+  switch (status) {
+    case PathStatus::kSolved:
+      return "solved";
+    case PathStatus::kStartOutOfLimits:
+      return "start out of limits";
+    case PathStatus::kGoalOutOfLimits:
+      return "goal out of limits";
+    case PathStatus::kStartInvalid:
+      return "start in collision";
+    case PathStatus::kGoalInvalid:
+      return "goal in collision";
+    case PathStatus::kNoPath:
+      return "no path within the iteration budget";
+    case PathStatus::kTimeCapped:
+      return "no path within the safety cap";
+    case PathStatus::kPlannerFailed:
+      return "planner failed";
+  }
+  return "?";
+}
+
 JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity,
                           std::span<const double> start, std::span<const double> goal,
                           const PathPlannerOptions& options) {
@@ -131,25 +153,25 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
   }
 
   JointPath result;
-  auto fail = [&](std::string why) {
-    result.solved = false;
+  auto fail = [&](PathStatus status, std::string why) {
+    result.status = status;
     result.waypoints.clear();
     result.failure = std::move(why);
     result.planning_seconds = seconds_since(t0);
     return result;
   };
-  if (!space.contains(start)) return fail("the start is outside the joint limits");
-  if (!space.contains(goal)) return fail("the goal is outside the joint limits");
+  if (!space.contains(start)) return fail(PathStatus::kStartOutOfLimits, "the start is outside the joint limits");
+  if (!space.contains(goal)) return fail(PathStatus::kGoalOutOfLimits, "the goal is outside the joint limits");
   ++result.states_checked;
-  if (!validity(start)) return fail("the start is in collision (invalid)");
+  if (!validity(start)) return fail(PathStatus::kStartInvalid, "the start is in collision (invalid)");
   ++result.states_checked;
-  if (!validity(goal)) return fail("the goal is in collision (invalid)");
+  if (!validity(goal)) return fail(PathStatus::kGoalInvalid, "the goal is in collision (invalid)");
 
   const std::vector<double> qs(start.begin(), start.end());
   const std::vector<double> qg(goal.begin(), goal.end());
   if (segment_valid(validity, qs, qg, options.resolution, &result.states_checked)) {
     result.waypoints = {qs, qg};
-    result.solved = true;
+    result.status = PathStatus::kSolved;
     result.straight_line = true;
     result.planning_seconds = seconds_since(t0);
     return result;
@@ -220,7 +242,10 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
     result.states_checked += ompl_checks;
     const bool stopped =
         status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION;
-    return fail(!stopped ? std::string("RRT-Connect failed: ") + status.asString()
+    return fail(!stopped ? PathStatus::kPlannerFailed
+                : capped ? PathStatus::kTimeCapped
+                         : PathStatus::kNoPath,
+                !stopped ? std::string("RRT-Connect failed: ") + status.asString()
                 : capped ? "RRT-Connect found no path within the safety cap of " +
                                std::to_string(options.time_limit) + " s"
                          : "RRT-Connect found no path in " +
@@ -256,16 +281,19 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
     return true;
   };
   if (waypoints.size() < 2 || !close(waypoints.front(), qs) || !close(waypoints.back(), qg)) {
-    return fail("RRT-Connect returned a path that does not join the start and the goal");
+    return fail(PathStatus::kPlannerFailed,
+                "RRT-Connect returned a path that does not join the start and the goal");
   }
   waypoints.front() = qs;
   waypoints.back() = qg;
   // Independent re-check at our resolution (OMPL's interpolation samples other points).
   const PathValidation check = validate_path(space, validity, waypoints, options.resolution);
   result.states_checked += check.states_checked;
-  if (!check.valid) return fail("the planned path fails the dense re-check: " + check.problem);
+  if (!check.valid)
+    return fail(PathStatus::kPlannerFailed,
+                "the planned path fails the dense re-check: " + check.problem);
   result.waypoints = std::move(waypoints);
-  result.solved = true;
+  result.status = PathStatus::kSolved;
   result.planning_seconds = seconds_since(t0);
   return result;
 }

@@ -175,9 +175,10 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   bool paths_capped = false;
   for (const auto& l : cp.legs) {
     paths_capped = paths_capped || l.path.time_capped;
-    legs.push_back({{"from", l.from_view == SIZE_MAX ? json("home") : json(l.from_view)},
-                    {"to", l.to_view == SIZE_MAX ? json("home") : json(l.to_view)},
-                    {"solved", l.path.solved},
+    legs.push_back({{"from", l.from_view ? json(*l.from_view) : json("home")},
+                    {"to", l.to_view ? json(*l.to_view) : json("home")},
+                    {"solved", l.path.solved()},
+                    {"status", motion::to_string(l.path.status)},
                     {"valid", l.valid},
                     {"straight_line", l.path.straight_line},
                     {"iterations", l.path.iterations},

@@ -137,7 +137,7 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
     double clock = 0;
     for (std::size_t l = 0; l < cp.legs.size(); ++l) {
       const auto& waypoints =
-          cp.legs[l].path.solved ? cp.legs[l].path.waypoints : std::vector<std::vector<double>>{};
+          cp.legs[l].path.solved() ? cp.legs[l].path.waypoints : std::vector<std::vector<double>>{};
       std::vector<io::ProgramWaypoint> leg;
       for (std::size_t w = 0; w < waypoints.size(); ++w) {
         if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];

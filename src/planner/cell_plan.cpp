@@ -106,15 +106,14 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     scratch.assign(q.begin(), q.end());
     return !checker.in_collision(scratch);
   };
-  constexpr std::size_t kHome = std::numeric_limits<std::size_t>::max();
   std::vector<const CellConfiguration*> stops{&cell.home};
-  std::vector<std::size_t> stop_views{kHome};
+  std::vector<std::optional<std::size_t>> stop_views{std::nullopt};  // home
   for (std::size_t k = 0; k < plan.configurations.size(); ++k) {
     stops.push_back(&plan.configurations[k]);
     stop_views.push_back(plan.ordered_views[k]);
   }
   stops.push_back(&cell.home);
-  stop_views.push_back(kHome);
+  stop_views.push_back(std::nullopt);
   std::vector<std::vector<std::vector<double>>> leg_waypoints;
   std::vector<bool> capture_at_end;
   for (std::size_t k = 0; k + 1 < stops.size(); ++k) {
@@ -126,7 +125,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     po.cancel = options.cancel;
     throw_if_cancelled(options.cancel);
     leg.path = motion::plan_joint_path(space, validity, *stops[k], *stops[k + 1], po);
-    if (leg.path.solved) {
+    if (leg.path.solved()) {
       const auto check = motion::validate_path(space, validity, leg.path.waypoints, po.resolution);
       leg.valid = check.valid;
       leg.problem = check.problem;

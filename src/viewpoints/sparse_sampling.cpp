@@ -31,6 +31,7 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
   auto t0 = std::chrono::steady_clock::now();
   SparseVisibilityOptions sparse_options = options.sparse;
   sparse_options.threads = options.threads;
+  sparse_options.cancel = options.cancel;
   const SparseVisibility sparse =
       build_sparse_visibility(points, scene.caster(), scanner, spec, sparse_options);
   result.sparse = sparse.stats;
@@ -201,7 +202,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     st.views_simulated += best.views_cast;
     st.views_bounded += perturbed.size() - best.views_cast;
     st.rays_cast += best.rays_cast;
-    if (best.index == perturbed.size()) {  // a local optimum at this scale: look closer
+    if (!best.index) {  // a local optimum at this scale: look closer
       ++c.shrinks;
       c.scale.shift *= options.climb_scale;
       c.scale.depth_shift *= options.climb_scale;
@@ -210,7 +211,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
       return;
     }
     c.gain = best.visible;  // moved: try the same scale again from here
-    c.pose = perturbed[best.index];
+    c.pose = perturbed[*best.index];
     c.moves.push_back(c.pose);
   };
 

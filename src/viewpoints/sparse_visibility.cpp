@@ -127,6 +127,7 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
   parallel_for((origins.size() + kChunk - 1) / kChunk, options.threads,
                [&](std::size_t b, std::size_t e) {
                  for (std::size_t c = b; c < e; ++c) {
+                   if (is_cancelled(options.cancel)) return;
                    const std::size_t lo = c * kChunk, hi = std::min(origins.size(), lo + kChunk);
                    caster.occluded(std::span<const Vec3>(origins.data() + lo, hi - lo),
                                    std::span<const Vec3>(targets.data() + lo, hi - lo),
@@ -134,6 +135,7 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
                  }
                });
 
+  throw_if_cancelled(options.cancel);
   // 3. Hierarchical binning: sort the kept axes by (position, orientation, point).
   std::vector<Axis> axes;
   axes.reserve(origins.size());

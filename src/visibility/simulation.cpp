@@ -510,7 +510,6 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   const ViewSimulator sim(impl, scanner, options.spec, points.table);
   auto buffers = make_buffers(impl.positions.size());
   BestView best;
-  best.index = views.size();
   best.visible = must_exceed;
   // Upper bounds from the cheap tests, then exact simulations in decreasing order of bound, two
   // at a time (a fixed batch, so the statistics do not depend on the thread count), until no
@@ -531,7 +530,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
     return bound[a] != bound[b] ? bound[a] > bound[b] : a < b;
   });
   const auto can_win = [&](std::size_t j) {
-    return bound[j] > best.visible || (bound[j] == best.visible && j < best.index);
+    return bound[j] > best.visible ||
+           (bound[j] == best.visible && (!best.index || j < *best.index));
   };
   // (A cast view's cheap tests run again inside sim.run: a few per round, cheaper than keeping
   // every view's survivors.)
@@ -554,13 +554,13 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
       best.rays_cast += stats[i].rays;
       stats[i] = {};
       const std::size_t g = column[i].size(), j = batch[i];
-      if (g > best.visible || (g == best.visible && best.index < views.size() && j < best.index)) {
+      if (g > best.visible || (g == best.visible && best.index && j < *best.index)) {
         best.index = j;
         best.visible = g;
       }
     }
   }
-  if (best.index == views.size()) best.visible = 0;
+  if (!best.index) best.visible = 0;
   return best;
 }
 

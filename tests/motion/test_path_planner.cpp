@@ -73,7 +73,7 @@ void expect_valid_path(const sm::JointPath& p, const sm::JointSpace& space,
                        const sm::StateValidity& validity, const std::vector<Box>& boxes,
                        const std::vector<double>& start, const std::vector<double>& goal,
                        double resolution) {
-  ASSERT_TRUE(p.solved) << p.failure;
+  ASSERT_TRUE(p.solved()) << p.failure;
   EXPECT_TRUE(p.failure.empty());
   ASSERT_GE(p.waypoints.size(), 2u);
   EXPECT_EQ(p.waypoints.front(), start);
@@ -107,7 +107,7 @@ TEST(PathPlanner, StraightLineWhenFree) {
   o.resolution = 0.01;
   const std::vector<double> a{0.0, 0.0}, b{0.5, 0.2};
   const sm::JointPath p = sm::plan_joint_path(space, validity, a, b, o);
-  ASSERT_TRUE(p.solved);
+  ASSERT_TRUE(p.solved());
   EXPECT_TRUE(p.straight_line);
   ASSERT_EQ(p.waypoints.size(), 2u);
   EXPECT_EQ(p.waypoints[0], a);
@@ -161,7 +161,7 @@ TEST(PathPlanner, SameSeedSamePathWithoutSimplification) {
   o.seed = 11;
   const auto p1 = sm::plan_joint_path(space, validity, a, b, o);
   const auto p2 = sm::plan_joint_path(space, validity, a, b, o);
-  ASSERT_TRUE(p1.solved && p2.solved);
+  ASSERT_TRUE(p1.solved() && p2.solved());
   EXPECT_EQ(p1.waypoints, p2.waypoints);
 }
 
@@ -185,7 +185,7 @@ TEST(PathPlanner, SameSeedSamePathWhateverRanBefore) {
   std::thread t([&] { p3 = sm::plan_joint_path(space, validity, a, b, o); });
   p2 = sm::plan_joint_path(space, validity, a, b, o);
   t.join();
-  ASSERT_TRUE(p1.solved && p2.solved && p3.solved);
+  ASSERT_TRUE(p1.solved() && p2.solved() && p3.solved());
   EXPECT_FALSE(p1.time_capped);
   EXPECT_EQ(p1.waypoints, p2.waypoints);
   EXPECT_EQ(p1.waypoints, p3.waypoints);
@@ -193,7 +193,7 @@ TEST(PathPlanner, SameSeedSamePathWhateverRanBefore) {
   // Another seed explores differently (not a constant path).
   other.seed = 22;
   const auto q = sm::plan_joint_path(space, validity, a, b, other);
-  ASSERT_TRUE(q.solved);
+  ASSERT_TRUE(q.solved());
   expect_valid_path(q, space, validity, boxes, a, b, o.resolution);
 }
 
@@ -202,9 +202,10 @@ TEST(PathPlanner, GoalInsideObstacle) {
   const auto validity = outside({Box{{0.4, -0.2}, {0.6, 0.2}}});
   const std::vector<double> a{-0.5, 0.0}, b{0.5, 0.0};
   const auto p = sm::plan_joint_path(space, validity, a, b);
-  EXPECT_FALSE(p.solved);
+  EXPECT_FALSE(p.solved());
   EXPECT_TRUE(p.waypoints.empty());
   EXPECT_NE(p.failure.find("goal"), std::string::npos) << p.failure;
+  EXPECT_EQ(p.status, sm::PathStatus::kGoalInvalid);
 }
 
 TEST(PathPlanner, OutOfBoundsGoal) {
@@ -212,8 +213,10 @@ TEST(PathPlanner, OutOfBoundsGoal) {
   const auto validity = outside({});
   const std::vector<double> a{0.0, 0.0}, b{1.5, 0.0};
   const auto p = sm::plan_joint_path(space, validity, a, b);
-  EXPECT_FALSE(p.solved);
+  EXPECT_FALSE(p.solved());
   EXPECT_NE(p.failure.find("limits"), std::string::npos) << p.failure;
+  EXPECT_TRUE(p.status == sm::PathStatus::kStartOutOfLimits ||
+              p.status == sm::PathStatus::kGoalOutOfLimits);
 }
 
 // A closed square ring around the start: valid inside |q| < 0.2 or outside |q| > 0.3.
@@ -229,10 +232,11 @@ TEST(PathPlanner, EnclosedStartStopsOnItsIterationBudget) {
   o.max_iterations = 3000;
   o.time_limit = 60.0;  // the cap must not be what stops it
   const auto p = sm::plan_joint_path(space, outside_ring, a, b, o);
-  EXPECT_FALSE(p.solved);
+  EXPECT_FALSE(p.solved());
   EXPECT_FALSE(p.time_capped);
   EXPECT_EQ(p.iterations, 3000u);
   EXPECT_NE(p.failure.find("3000 iterations"), std::string::npos) << p.failure;
+  EXPECT_EQ(p.status, sm::PathStatus::kNoPath);
 }
 
 TEST(PathPlanner, EnclosedStartStopsOnTheSafetyCap) {
@@ -242,9 +246,10 @@ TEST(PathPlanner, EnclosedStartStopsOnTheSafetyCap) {
   o.max_iterations = std::numeric_limits<std::size_t>::max();
   o.time_limit = 0.3;
   const auto p = sm::plan_joint_path(space, outside_ring, a, b, o);
-  EXPECT_FALSE(p.solved);
+  EXPECT_FALSE(p.solved());
   EXPECT_TRUE(p.time_capped);
   EXPECT_NE(p.failure.find("safety cap"), std::string::npos) << p.failure;
+  EXPECT_EQ(p.status, sm::PathStatus::kTimeCapped);
   EXPECT_LT(p.planning_seconds, 0.3 + 1.0);
 }
 

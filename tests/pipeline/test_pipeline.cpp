@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -288,7 +289,9 @@ TEST(PlanPart, CancelStopsAPlanPromptly) {
   canceller.join();
   EXPECT_TRUE(threw);
   // Responsiveness, generously bounded (the target is 1 s; this is a loaded CI machine).
-  EXPECT_LT(std::chrono::duration<double>(stopped_at - cancelled_at).count(), 3.0);
+  const double response = std::chrono::duration<double>(stopped_at - cancelled_at).count();
+  std::printf("cancelled plan stopped %.3f s after the cancel\n", response);
+  EXPECT_LT(response, 3.0);
 }
 
 }  // namespace

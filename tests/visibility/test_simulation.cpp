@@ -473,10 +473,10 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
           o.threads = threads;
           const BestView b = best_view(scene, *scanner, views, o, threshold);
           if (threshold >= top) {
-            EXPECT_EQ(b.index, views.size());
+            EXPECT_FALSE(b.index.has_value());
             EXPECT_EQ(b.visible, 0u);
           } else {
-            EXPECT_EQ(b.index, arg) << "threshold " << threshold << " threads " << threads;
+            EXPECT_EQ(b.index, std::optional<std::size_t>(arg)) << "threshold " << threshold << " threads " << threads;
             EXPECT_EQ(b.visible, top);
           }
           EXPECT_LE(b.views_cast, views.size());
@@ -487,7 +487,7 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
     }
   }
   EXPECT_EQ(checked, 40);
-  EXPECT_EQ(best_view(scene, any, std::span<const Pose>{}, {}).index, 0u);
+  EXPECT_FALSE(best_view(scene, any, std::span<const Pose>{}, {}).index.has_value());
 }
 
 TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
@@ -507,7 +507,7 @@ TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
   const SimulationResult full = simulate_views(scene, g, views, {});
   const auto top = std::max_element(full.visible_counts.begin(), full.visible_counts.end());
   const BestView b = best_view(scene, g, views, {});
-  EXPECT_EQ(b.index, std::size_t(top - full.visible_counts.begin()));
+  EXPECT_EQ(b.index, std::optional<std::size_t>(top - full.visible_counts.begin()));
   EXPECT_EQ(b.visible, *top);
   EXPECT_LE(b.views_cast, 4u);
   EXPECT_LT(b.rays_cast, full.rays_cast / 4);

@@ -55,22 +55,37 @@ struct PathPlannerOptions {
   [[nodiscard]] std::string validate() const;
 };
 
+/// How a path query ended.
+enum class PathStatus {
+  kSolved,            ///< a valid path (straight segment or RRT-Connect)
+  kStartOutOfLimits,  ///< the start is outside the joint limits
+  kGoalOutOfLimits,   ///< the goal is outside the joint limits
+  kStartInvalid,      ///< the start is in collision
+  kGoalInvalid,       ///< the goal is in collision
+  kNoPath,            ///< RRT-Connect found no path within max_iterations (deterministic)
+  kTimeCapped,        ///< RRT-Connect found no path within the wall-clock safety cap
+  kPlannerFailed,     ///< OMPL reported another failure, or the path failed the re-check
+};
+[[nodiscard]] const char* to_string(PathStatus status);
+
 struct JointPath {
   std::vector<std::vector<double>> waypoints;  // start, ..., goal when solved; empty otherwise
-  bool solved = false;
+  PathStatus status = PathStatus::kPlannerFailed;
   std::string failure;             // why not solved, in words (empty when solved)
   bool straight_line = false;      // solved by the straight segment start->goal, without OMPL
   bool time_capped = false;        // the wall-clock cap stopped the search or the simplification
   std::size_t iterations = 0;      // RRT-Connect iterations used (0 for a straight line)
   double planning_seconds = 0.0;   // wall clock of the whole call
   std::size_t states_checked = 0;  // calls of the validity callback made by this call
+
+  [[nodiscard]] bool solved() const { return status == PathStatus::kSolved; }
 };
 
 /// A valid path from start to goal: the straight segment if it is valid at options.resolution,
 /// else RRT-Connect (OMPL) within options.max_iterations, then simplified by a fixed number of
 /// rounds; the same query and seed give the same path in any process, call order or load unless
 /// time_capped. Never hangs: an impossible
-/// query (start or goal invalid or out of bounds, goal unreachable) returns solved = false with a
+/// query (start or goal invalid or out of bounds, goal unreachable) returns a status other than kSolved with a
 /// reason. Throws sightline::Error on malformed input (invalid space or options, wrong sizes).
 [[nodiscard]] JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity,
                                         std::span<const double> start, std::span<const double> goal,

@@ -5,6 +5,7 @@
 // configurations (every segment re-validated), and the estimated cycle time.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,7 @@ struct CellPlanOptions {
 };
 
 struct CellLeg {
-  std::size_t from_view = 0, to_view = 0;  ///< candidate indices; SIZE_MAX = home
+  std::optional<std::size_t> from_view, to_view;  ///< candidate indices; empty = home
   motion::JointPath path;
   bool valid = false;   ///< every segment re-checked densely
   std::string problem;  ///< why not solved or not valid

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/core/cancel.hpp"
 #include "sightline/raycast/ray_caster.hpp"
 #include "sightline/sampling/surface_points.hpp"
 #include "sightline/sensor/scanner.hpp"
@@ -32,6 +33,7 @@ struct SparseVisibilityOptions {
   bool extrapolate = true;  ///< apply step 5 (A_sp = A'_sp x A_cams); false: A_sp = A'_sp
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all; the result does not depend on it
+  const CancelToken* cancel = nullptr;  ///< polled per batch of rays (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
 

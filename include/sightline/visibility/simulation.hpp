@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -64,7 +65,7 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
                                 std::span<const Pose> views, const SimulationOptions& options);
 
 struct BestView {
-  std::size_t index = 0;       ///< the winning view; views.size() when none exceeds must_exceed
+  std::optional<std::size_t> index;  ///< the winning view; empty when none exceeds must_exceed
   std::size_t visible = 0;     ///< its measured points (0 when none)
   std::size_t views_cast = 0;  ///< views simulated with rays (the others were bounded away)
   std::size_t rays_cast = 0;
