@@ -5,6 +5,7 @@
 #include <chrono>
 #include <limits>
 
+#include "sightline/core/child_options.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/random.hpp"
 
@@ -35,10 +36,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
 
   // Reachability of every candidate, up front.
   auto t0 = std::chrono::steady_clock::now();
-  ReachabilityOptions ro = options.reach;
-  ro.seed = options.seed;
-  ro.threads = options.threads;
-  ro.cancel = options.cancel;
+  const ReachabilityOptions ro =
+      child_options(options.reach, options.seed, options.threads, options.cancel);
   const ReachabilityResult reach = reachable_configurations(world, candidates.views, ro);
   plan.reach_totals = reach.totals;
   for (std::size_t j = 0; j < reach.viewpoints.size(); ++j) {
@@ -56,10 +55,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
 
   // Fewest reachable views.
   t0 = std::chrono::steady_clock::now();
-  SetCoverOptions co = options.cover;
-  co.seed = options.seed;
-  co.threads = options.threads;
-  co.cancel = options.cancel;
+  const SetCoverOptions co =
+      child_options(options.cover, options.seed, options.threads, options.cancel);
   plan.cover = vns_set_cover(reachable, co);
   plan.cover_seconds = seconds_since(t0);
   if (!plan.cover.feasible()) {
@@ -83,10 +80,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     }
     problem.targets.push_back(std::move(cluster));
   }
-  TourOptions to = options.tour;
-  to.seed = options.seed;
-  to.threads = options.threads;
-  to.cancel = options.cancel;
+  const TourOptions to =
+      child_options(options.tour, options.seed, options.threads, options.cancel);
   plan.tour = vns_tour(problem, to);
   plan.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t t : plan.tour.tour.order) {
@@ -120,9 +115,9 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     CellLeg leg;
     leg.from_view = stop_views[k];
     leg.to_view = stop_views[k + 1];
-    motion::PathPlannerOptions po = options.paths;
-    po.seed = derive_seed(options.seed, 100 + k);
-    po.cancel = options.cancel;
+    // Legs are planned one after another (RRT-Connect is serial), leg k with its own stream.
+    const motion::PathPlannerOptions po =
+        child_options(options.paths, options.seed, 100 + k, 0, options.cancel);
     throw_if_cancelled(options.cancel);
     leg.path = motion::plan_joint_path(space, validity, *stops[k], *stops[k + 1], po);
     if (leg.path.solved()) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "sightline/core/child_options.hpp"
 #include "sightline/core/error.hpp"
 
 namespace sightline {
@@ -22,10 +23,8 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
   if (auto why = options.validate(); !why.empty()) throw Error("view selection: " + why);
   const auto t0 = std::chrono::steady_clock::now();
   ViewSelection out;
-  SetCoverOptions co = options.cover;
-  co.seed = options.seed;
-  co.threads = options.threads;
-  co.cancel = options.cancel;
+  const SetCoverOptions co =
+      child_options(options.cover, options.seed, options.threads, options.cancel);
   out.cover = vns_set_cover(candidates.visibility, co);
   if (!out.cover.feasible()) {
     throw Error(fmt::format(
@@ -58,10 +57,8 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
     const Pose& v = candidates.views[j];
     problem.targets.push_back({pose_vector(v.position, v.orientation)});
   }
-  TourOptions to = options.tour;
-  to.seed = options.seed;
-  to.threads = options.threads;
-  to.cancel = options.cancel;
+  const TourOptions to =
+      child_options(options.tour, options.seed, options.threads, options.cancel);
   out.tour = vns_tour(problem, to);
   out.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t i : out.tour.tour.order) out.ordered.push_back(out.cover.views[i]);
