@@ -252,6 +252,9 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
 }
 
 int run_example(const std::string& shape, const std::string& output) {
+  if (std::filesystem::path(output).extension() != ".ply")
+    throw Error(with_file(output, "example writes a PLY mesh: give a file name ending in .ply"));
+  check_output_folder(output);
   TriangleMesh mesh;
   if (shape == "cup") {
     mesh = shapes::cup(0.06, 0.12, 0.004, 64);

@@ -2,6 +2,7 @@
 // is in commands.cpp and the library.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -20,13 +21,26 @@ extern "C" void on_interrupt(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
+// --seed is an unsigned 64-bit integer, written as digits: no sign, no wrap-around, no clamping.
+const CLI::Validator kSeed(
+    [](std::string& text) -> std::string {
+      std::uint64_t v = 0;
+      const char* end = text.data() + text.size();
+      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+      if (text.empty() || ec != std::errc() || ptr != end || text[0] == '+' || text[0] == '-')
+        return "must be an integer from 0 to 18446744073709551615, got '" + text + "'";
+      return {};
+    },
+    "UINT64");
+
 void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner_options) {
   cmd->add_flag("--json", c.json, "Print a machine-readable summary on stdout");
   cmd->add_flag("-q,--quiet", c.quiet, "No progress on stderr");
   cmd->add_option("--threads", c.threads,
                   "Worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", c.seed, "Seed of every randomized step");
+  cmd->add_option("--seed", c.seed, "Seed of every randomized step (an integer, 0 to 2^64-1)")
+      ->check(kSeed);
   if (mesh_options) {
     cmd->add_option("--units", c.units, "Units of the mesh file's coordinates")
         ->check(CLI::IsMember({"mm", "m"}));
@@ -49,6 +63,10 @@ int main(int argc, char** argv) {
       "Sightline: view planning for robot-held 3-D scanners (sparse sampling-based view planning)"};
   app.set_version_flag("--version", std::string("sightline ") + SIGHTLINE_VERSION);
   app.require_subcommand(1);
+  // CLI11's errors on one line, like the library's.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string(e.what()) + " (sightline --help for usage)\n";
+  });
   CommonOptions common;
 
   std::string mesh, output, views;

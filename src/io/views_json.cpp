@@ -29,13 +29,20 @@ std::vector<double> read_numbers(const nlohmann::json& j, std::size_t n, const s
 
 std::vector<Pose> read_views_json(const std::filesystem::path& path) {
   const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(with_file(file, "no such views file"));
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(with_file(file, "not a regular file (a folder, device or pipe), not a views file"));
   std::ifstream in(path);
-  if (!in) throw Error(with_file(file, "cannot open views file (missing or unreadable)"));
+  if (!in) throw Error(with_file(file, "cannot open views file (unreadable)"));
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(with_file(file, std::string("not valid JSON (") + e.what() + ")"));
+  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range.406 for 1e999
+    throw Error(with_file(file, std::string("not usable JSON: a number out of range or similar (") +
+                                    e.what() + ")"));
   }
   if (!doc.is_object() || !doc.contains("views") || !doc["views"].is_array()) {
     throw Error(with_file(file, "expected an object with a \"views\" array"));

@@ -405,6 +405,8 @@ MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOption
     std::error_code ec;
     if (!fs::exists(path, ec)) throw Error("no such file");
     if (fs::is_directory(path, ec)) throw Error("is a directory, not a mesh file");
+    if (!fs::is_regular_file(path, ec))  // a FIFO would block a read, a device never ends
+      throw Error("not a regular file (a device, pipe or socket), not a mesh file");
     const std::string ext = lower_extension(path);
     mesh_detail::RawMesh raw;
     const auto read = [&](auto reader) {
