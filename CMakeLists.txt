@@ -12,6 +12,7 @@ endif()
 option(SIGHTLINE_BUILD_TESTS "Build the unit tests" ON)
 option(SIGHTLINE_BUILD_BENCH "Build the benchmarks" ON)
 option(SIGHTLINE_BUILD_BASELINES "Build the VTK-based baselines of the paper" ON)
+option(SIGHTLINE_BUILD_PYTHON "Build the Python module (pybind11; pass -DPython_EXECUTABLE=/usr/bin/python3)" ON)
 
 include(cmake/Dependencies.cmake)
 
@@ -30,6 +31,22 @@ foreach(stage IN LISTS SIGHTLINE_STAGES)
 endforeach()
 
 add_subdirectory(apps/sightline)
+
+# The Python module (python/, docs/python.md), when pybind11 and the interpreter are found.
+if(SIGHTLINE_BUILD_PYTHON)
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    if(SIGHTLINE_BUILD_TESTS)
+      enable_testing()
+    endif()
+    add_subdirectory(python)
+  else()
+    message(STATUS "sightline: no Python module (needs python3-dev and pybind11-dev)")
+  endif()
+endif()
 
 if(SIGHTLINE_BUILD_TESTS)
   enable_testing()
