@@ -198,7 +198,11 @@ def simulate(part: Part, positions, quaternions, threads: int = 0, progress: Pro
     """
     if not isinstance(part, Part):
         raise TypeError("simulate() needs a Part (sightline.prepare)")
-    return part._simulate(positions, quaternions, _integer("--threads", threads), progress)
+    import numpy as np
+
+    return part._simulate(np.asarray(positions, dtype=np.float64),
+                          np.asarray(quaternions, dtype=np.float64),
+                          _integer("--threads", threads), progress)
 
 
 def plan(
@@ -307,7 +311,7 @@ def _part_simulate(self: Part, positions, quaternions, threads: int = 0, progres
     return simulate(self, positions, quaternions, threads, progress)
 
 
-def _plan_dict(self: Plan, key: str):
+def _plan_dict(self: Plan):
     import json
 
     cached = getattr(self, "_document_cache", None)
@@ -323,7 +327,7 @@ def _plan_dict(self: Plan, key: str):
 def _plan_cover(self: Plan) -> Optional[dict]:
     """The set cover as plan.json reports it (count, coverage, stop, optimal, lower_bound, ...,
     and the selected views), or None with coverage=0."""
-    doc = _plan_dict(self, "selected")
+    doc = _plan_dict(self)
     if "cell" in doc:
         return doc["cell"]["selected"]
     return doc.get("selected")
@@ -331,7 +335,7 @@ def _plan_cover(self: Plan) -> Optional[dict]:
 
 def _plan_tour(self: Plan) -> Optional[dict]:
     """The tour as plan.json reports it (order, seconds, leg_seconds, stop, ...), or None."""
-    doc = _plan_dict(self, "tour")
+    doc = _plan_dict(self)
     if "cell" in doc:
         return doc["cell"]["tour"]
     return doc.get("tour")
@@ -340,7 +344,7 @@ def _plan_tour(self: Plan) -> Optional[dict]:
 def _plan_cell(self: Plan) -> Optional[dict]:
     """The cell object of plan.json (reachability, configurations, legs with waypoints, cycle
     time), or None without a cell."""
-    return _plan_dict(self, "cell").get("cell")
+    return _plan_dict(self).get("cell")
 
 
 Part.simulate = _part_simulate

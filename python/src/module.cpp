@@ -52,7 +52,7 @@ PyObject* exception_for(const std::string& message) {
       message.compare(message.size() - missing.size(), missing.size(), missing) == 0)
     return PyExc_FileNotFoundError;
   if (message.rfind("--", 0) == 0 || message.rfind("unknown ", 0) == 0 ||
-      message.rfind("'", 0) == 0)
+      message.rfind("'", 0) == 0 || message.find(": no such cell") != std::string::npos)
     return PyExc_ValueError;  // a setting (named as the CLI spells it) or a unit that does not parse
   return PyExc_RuntimeError;
 }
@@ -328,9 +328,12 @@ void check_output_folder(const std::string& output) {
 // ---------------------------------------------------------------------------------------------
 // Meshes
 
-PyMesh mesh_from_arrays(const py::array& vertices, const py::array& triangles,
+PyMesh mesh_from_arrays(const py::object& vertices_in, const py::object& triangles_in,
                         const std::string& units) {
   units_of(units);
+  py::module_ np = py::module_::import("numpy");
+  const py::array vertices = np.attr("asarray")(vertices_in);
+  const py::array triangles = np.attr("asarray")(triangles_in);
   auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(vertices);
   if (!v || v.ndim() != 2 || v.shape(1) != 3)
     throw py::value_error("vertices must be an (n, 3) array of floats");
@@ -838,6 +841,11 @@ PYBIND11_MODULE(_sightline, m) {
           py::arg("dir"), py::arg("stem") = "plan",
           "Writes the robot programs (RAPID modules and STEM_trajectory.csv) into `dir`; returns "
           "the files. ValueError without a cell or when a leg failed.")
+      .def("_indices_address",
+           [](const PyPlan& p) {
+             return reinterpret_cast<std::uintptr_t>(
+                 p.plan.views.candidates.visibility.row_indices().data());
+           })
       .def("__repr__", [](const PyPlan& p) {
         return "<sightline.Plan " + p.part->name() + ": " +
                std::to_string(p.plan.views.candidates.views.size()) + " candidates, " +
