@@ -30,3 +30,12 @@ if(SIGHTLINE_BUILD_TESTS)
       "PYTHONPATH=${SIGHTLINE_PYTHON_DIR};SIGHTLINE_CLI=$<TARGET_FILE:sightline>;SIGHTLINE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;SIGHTLINE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+
+if(SIGHTLINE_BUILD_TESTS)
+  # The example runs (the cup at 3 mm) and saves its plan.
+  add_test(NAME python.example_plan_part
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/plan_part.py --delta 3mm -q
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/example_plan.json)
+  set_tests_properties(python.example_plan_part PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${SIGHTLINE_PYTHON_DIR}")
+endif()

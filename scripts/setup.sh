@@ -19,7 +19,10 @@ if ((${#missing[@]})); then
 fi
 if [ "${SIGHTLINE_SKIP_BUILD:-0}" = "1" ]; then exit 0; fi
 build="$root/build/release"
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# The Python module needs Debian's interpreter (only /usr/bin/python3 sees Debian's numpy, scipy
+# and pytest): pass it at the first configure, or to a build folder configured without it.
+if [ ! -f "$build/CMakeCache.txt" ] || ! grep -q '^Python_EXECUTABLE:' "$build/CMakeCache.txt"; then
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
 fi
 cmake --build "$build" --parallel "$(nproc)" "$@"
