@@ -53,12 +53,15 @@ PyObject* exception_for(const std::string& message) {
     return PyExc_FileNotFoundError;
   if (message.rfind("--", 0) == 0 || message.rfind("unknown ", 0) == 0 ||
       message.rfind("'", 0) == 0 || message.find(": no such cell") != std::string::npos)
-    return PyExc_ValueError;  // a setting (named as the CLI spells it) or a unit that does not parse
+    return PyExc_ValueError;  // a setting (named as the CLI spells it) or a unit that does not
+                              // parse
   return PyExc_RuntimeError;
 }
 
 /// Settings problems found before any work are ValueErrors whatever their text.
-[[noreturn]] void raise_setting(const std::string& message) { throw py::value_error(message); }
+[[noreturn]] void raise_setting(const std::string& message) {
+  throw py::value_error(message);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Running library calls off the GIL
@@ -250,8 +253,7 @@ PlanSettings plan_settings(const py::dict& d) {
   } else if (cm == "integer-program") {
     s.certify_method = ExactCoverMethod::kIntegerProgram;
   } else {
-    raise_setting("--certify-method must be branch-and-bound or integer-program, got '" + cm +
-                  "'");
+    raise_setting("--certify-method must be branch-and-bound or integer-program, got '" + cm + "'");
   }
   s.cell = d["cell"].cast<std::string>();
   s.capture_time = d["capture_time"].cast<double>();
@@ -346,7 +348,8 @@ PyMesh mesh_from_arrays(const py::object& vertices_in, const py::object& triangl
   const auto nt = std::size_t(t.shape(0));
   mesh->vertices.resize(nv);
   const double* pv = v.data();
-  for (std::size_t i = 0; i < nv; ++i) mesh->vertices[i] = Vec3(pv[3 * i], pv[3 * i + 1], pv[3 * i + 2]);
+  for (std::size_t i = 0; i < nv; ++i)
+    mesh->vertices[i] = Vec3(pv[3 * i], pv[3 * i + 1], pv[3 * i + 2]);
   mesh->triangles.resize(nt);
   const std::int64_t* pt = t.data();
   for (std::size_t f = 0; f < nt; ++f) {
@@ -413,7 +416,7 @@ PyMesh example_mesh(const std::string& shape) {
 // Parts
 
 std::shared_ptr<Part> prepare_path(const std::string& path, const py::dict& settings,
-                                         const py::object& progress) {
+                                   const py::object& progress) {
   const PartSettings s = part_settings(settings);
   return run_blocking(progress, [&](const RunControl& c) {
     return std::make_shared<Part>(Part::load(path, s, c));
@@ -421,7 +424,7 @@ std::shared_ptr<Part> prepare_path(const std::string& path, const py::dict& sett
 }
 
 std::shared_ptr<Part> prepare_mesh(const PyMesh& mesh, const py::dict& settings,
-                                         const std::string& name, const py::object& progress) {
+                                   const std::string& name, const py::object& progress) {
   const PartSettings s = part_settings(settings);
   std::shared_ptr<const TriangleMesh> m = mesh.mesh;
   return run_blocking(progress, [&](const RunControl& c) {
@@ -547,8 +550,8 @@ PYBIND11_MODULE(_sightline, m) {
           "vertices",
           [](py::object self) {
             const auto& me = self.cast<const PyMesh&>();
-            return view<double>(me.mesh->vertices.data(), me.mesh->vertices.size(), 3,
-                                sizeof(Vec3), self);
+            return view<double>(me.mesh->vertices.data(), me.mesh->vertices.size(), 3, sizeof(Vec3),
+                                self);
           },
           "(n, 3) float64 read-only view of the vertices, in `units`.")
       .def_property_readonly(
@@ -604,9 +607,9 @@ PYBIND11_MODULE(_sightline, m) {
       .def_property_readonly(
           "visible_counts",
           [](const PySimulation& s) {
-            return py::array_t<std::int64_t>(py::ssize_t(s.result.visible_counts.size()),
-                                             reinterpret_cast<const std::int64_t*>(
-                                                 s.result.visible_counts.data()));
+            return py::array_t<std::int64_t>(
+                py::ssize_t(s.result.visible_counts.size()),
+                reinterpret_cast<const std::int64_t*>(s.result.visible_counts.data()));
           },
           "Points measured by each view (int64 array).")
       .def_property_readonly(
@@ -675,7 +678,8 @@ PYBIND11_MODULE(_sightline, m) {
           "sampling_seconds", [](const Part& p) { return p.sampling().seconds; },
           "Wall time of the surface sampling.")
       .def_property_readonly(
-          "mesh_stats", [](const Part& p) { return json_loads(mesh_statistics_document(p.mesh_stats())); },
+          "mesh_stats",
+          [](const Part& p) { return json_loads(mesh_statistics_document(p.mesh_stats())); },
           "Mesh statistics (dict, as in plan.json input.mesh_stats).")
       .def("__len__", [](const Part& p) { return p.points().size(); })
       .def("__repr__",
@@ -687,11 +691,10 @@ PYBIND11_MODULE(_sightline, m) {
            [](const Part& p) {
              return reinterpret_cast<std::uintptr_t>(p.points().positions.data());
            })
-      .def("_simulate", &simulate, py::arg("positions"), py::arg("quaternions"),
-           py::arg("threads"), py::arg("progress"));
+      .def("_simulate", &simulate, py::arg("positions"), py::arg("quaternions"), py::arg("threads"),
+           py::arg("progress"));
 
-  m.def("_prepare_path", &prepare_path, py::arg("path"), py::arg("settings"),
-        py::arg("progress"));
+  m.def("_prepare_path", &prepare_path, py::arg("path"), py::arg("settings"), py::arg("progress"));
   m.def("_prepare_mesh", &prepare_mesh, py::arg("mesh"), py::arg("settings"), py::arg("name"),
         py::arg("progress"));
 
@@ -702,8 +705,7 @@ PYBIND11_MODULE(_sightline, m) {
       "plan). Arrays of candidates are small copies; `visibility` views the C++ matrix.",
       py::dynamic_attr())
       .def_property_readonly(
-          "part", [](const PyPlan& p) { return p.part; },
-          "The planned Part.")
+          "part", [](const PyPlan& p) { return p.part; }, "The planned Part.")
       .def_property_readonly(
           "positions",
           [](const PyPlan& p) {
