@@ -29,9 +29,6 @@ if(SIGHTLINE_BUILD_TESTS)
     set_tests_properties(python.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT
       "PYTHONPATH=${SIGHTLINE_PYTHON_DIR};SIGHTLINE_CLI=$<TARGET_FILE:sightline>;SIGHTLINE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;SIGHTLINE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
-endif()
-
-if(SIGHTLINE_BUILD_TESTS)
   # The example runs (the cup at 3 mm) and saves its plan.
   add_test(NAME python.example_plan_part
            COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/plan_part.py --delta 3mm -q

@@ -3,6 +3,7 @@
 import json
 import os
 import subprocess
+import threading
 
 import numpy as np
 import pytest
@@ -33,10 +34,17 @@ def test_same_plan_as_cli(cli, cup_ply, tmp_path):
                        "--refine", "6", "--refine-tilt", "10deg", "--coverage", "0.85",
                        "--threads", "2")
     part = sightline.prepare(cup_ply, delta="3mm", seed=7)
-    messages = []
+    messages, callers = [], set()
+
+    def progress(message):
+        messages.append(message)
+        callers.add(threading.get_ident())
+
     plan = sightline.plan(part, seed=7, refine=6, refine_tilt="10deg", coverage=0.85,
-                          threads=1, progress=messages.append)
+                          threads=1, progress=progress)
     assert any(m.startswith("planning with sparse") for m in messages)
+    assert any(m.startswith("set cover:") for m in messages)
+    assert callers == {threading.get_ident()}  # delivered on the calling thread
     out = tmp_path / "py.json"
     assert plan.save(str(out)) == []
     with open(out) as f:
