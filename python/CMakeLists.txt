@@ -3,6 +3,10 @@
 pybind11_add_module(_sightline MODULE src/module.cpp)
 target_link_libraries(_sightline PRIVATE sightline_pipeline sightline_warnings)
 target_compile_definitions(_sightline PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
+# pybind11 links with -flto; let gcc pick the LTRANS job count (no "serial compilation" warning).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(_sightline PRIVATE -flto=auto)
+endif()
 set(SIGHTLINE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(_sightline PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SIGHTLINE_PYTHON_DIR}/sightline)
 
