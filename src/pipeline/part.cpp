@@ -107,24 +107,44 @@ Part Part::finish(std::unique_ptr<Part::Impl> impl, const RunControl& control) {
   return Part(std::move(impl));
 }
 
+namespace {
+
+// Out of memory is a one-line error naming the part, with the likely cause.
+template <typename F>
+Part guarded(const std::string& name, const PartSettings& s, F&& prepare) {
+  try {
+    return prepare();
+  } catch (const std::bad_alloc&) {
+    throw Error(with_file(name, fmt::format("out of memory preparing the part at --delta {} (check "
+                                            "--fit and --units, or use a coarser --delta)",
+                                            mm(s.delta_max))));
+  }
+}
+
+}  // namespace
+
 Part Part::load(const std::filesystem::path& mesh, const PartSettings& settings,
                 const RunControl& control) {
-  auto impl = std::make_unique<Impl>();
-  impl->settings = settings;
-  impl->name = mesh.string();
-  load_sensor(*impl);
-  impl->loaded = load_mesh(mesh, mesh_options(settings));
-  return finish(std::move(impl), control);
+  return guarded(mesh.string(), settings, [&] {
+    auto impl = std::make_unique<Impl>();
+    impl->settings = settings;
+    impl->name = mesh.string();
+    load_sensor(*impl);
+    impl->loaded = load_mesh(mesh, mesh_options(settings));
+    return finish(std::move(impl), control);
+  });
 }
 
 Part Part::from_mesh(const TriangleMesh& mesh, const PartSettings& settings,
                      const std::string& name, const RunControl& control) {
-  auto impl = std::make_unique<Impl>();
-  impl->settings = settings;
-  impl->name = name;
-  load_sensor(*impl);
-  impl->loaded = load_mesh(mesh, mesh_options(settings), name);
-  return finish(std::move(impl), control);
+  return guarded(name, settings, [&] {
+    auto impl = std::make_unique<Impl>();
+    impl->settings = settings;
+    impl->name = name;
+    load_sensor(*impl);
+    impl->loaded = load_mesh(mesh, mesh_options(settings), name);
+    return finish(std::move(impl), control);
+  });
 }
 
 const std::string& Part::name() const { return impl_->name; }

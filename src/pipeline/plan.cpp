@@ -159,7 +159,25 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
   return programs;
 }
 
+namespace {
+PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
+                             const RunControl& control);
+}  // namespace
+
 PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunControl& control) {
+  try {
+    return plan_part_unguarded(part, settings, control);
+  } catch (const std::bad_alloc&) {
+    throw Error(with_file(part.name(), "out of memory while planning (" +
+                                           std::to_string(part.points().size()) +
+                                           " surface points: use a coarser --delta)"));
+  }
+}
+
+namespace {
+
+PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
+                             const RunControl& control) {
   if (auto why = settings.validate(); !why.empty()) throw Error(why);
   const auto t0 = std::chrono::steady_clock::now();
   PartPlan out;
@@ -242,5 +260,7 @@ PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunCont
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
+
+}  // namespace
 
 }  // namespace sightline
