@@ -265,6 +265,27 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     : cell_(cell), impl_(std::make_unique<Impl>()) {
   if (auto e = options.validate(); !e.empty()) throw Error("CollisionWorldOptions: " + e);
   if (auto e = cell.validate(); !e.empty()) throw Error(with_file(cell.source.string(), e));
+  const std::vector<int> floors = add_bodies();
+  const int nb = static_cast<int>(bodies_.size());
+  stats_.bodies = nb;
+  allowed_.assign(static_cast<std::size_t>(nb * nb), 0);
+  allow_mounting_and_adjacent(floors);
+  allow_contact_pairs(options);
+}
+
+bool CollisionWorld::allow(int a, int b) {
+  const int nb = static_cast<int>(bodies_.size());
+  if (a < 0 || b < 0 || a == b) return false;
+  if (allowed_[static_cast<std::size_t>(a * nb + b)]) return false;
+  allowed_[static_cast<std::size_t>(a * nb + b)] = allowed_[static_cast<std::size_t>(b * nb + a)] =
+      1;
+  return true;
+}
+
+// The bodies: robot links (shapes merged per link), the scanner box, the part, the turntable and
+// the obstacles. Returns the floor obstacles.
+std::vector<int> CollisionWorld::add_bodies() {
+  const Cell& cell = cell_;
   Impl& impl = *impl_;
   const int n = static_cast<int>(cell.robots.size());
   impl.groups = 1 + n + (cell.part.mount == PartMount::kTurntable ? 1 : 0);
@@ -346,17 +367,15 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
     }
     if (o.floor) floors.push_back(id);
   }
-  const int nb = static_cast<int>(bodies_.size());
-  stats_.bodies = nb;
-  allowed_.assign(static_cast<std::size_t>(nb * nb), 0);
-  auto allow = [&](int a, int b) {
-    if (a < 0 || b < 0 || a == b) return false;
-    if (allowed_[static_cast<std::size_t>(a * nb + b)]) return false;
-    allowed_[static_cast<std::size_t>(a * nb + b)] =
-        allowed_[static_cast<std::size_t>(b * nb + a)] = 1;
-    return true;
-  };
+  return floors;
+}
 
+// Pairs that touch by construction: mounts (base-floor, scanner and part on their flanges,
+// part-turntable) and parent-child links.
+void CollisionWorld::allow_mounting_and_adjacent(const std::vector<int>& floors) {
+  const Cell& cell = cell_;
+  Impl& impl = *impl_;
+  const int n = static_cast<int>(cell.robots.size());
   // Mounting exemptions.
   for (int r = 0; r < n; ++r) {
     const auto& lb = impl.robot_link_body[static_cast<std::size_t>(r)];
@@ -379,8 +398,13 @@ CollisionWorld::CollisionWorld(const Cell& cell, const CollisionWorldOptions& op
       stats_.allowed_adjacent += allow(lb[l], lb[static_cast<std::size_t>(links[l].parent)]);
     }
   }
+}
 
-  // Same-robot pairs in contact at the zero pose and at every random configuration.
+// Same-robot link pairs in contact at the zero pose and at every random configuration.
+void CollisionWorld::allow_contact_pairs(const CollisionWorldOptions& options) {
+  const Cell& cell = cell_;
+  Impl& impl = *impl_;
+  const int n = static_cast<int>(cell.robots.size());
   CollisionChecker checker(*this);
   CollisionChecker::State& s = *checker.state_;
   CallbackData d;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace sightline {
 
@@ -12,6 +13,10 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Quat = Eigen::Quaterniond;
 using Iso3 = Eigen::Isometry3d;
+/// Joint values of a robot or a cell, one per axis (rad, or m for a linear axis): the one joint
+/// vector type of the robot, motion and io stages (the tour works on Eigen vectors of the same
+/// values, converted where the cell plan builds its tour problem).
+using JointVector = std::vector<double>;
 
 /// A rigid transform T_a_b (frame b expressed in frame a): position of b's origin in a, and the
 /// unit quaternion rotating b's axes into a. Default: identity.

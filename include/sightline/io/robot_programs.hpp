@@ -37,7 +37,7 @@ struct CaptureTrigger {
 };
 
 struct ProgramWaypoint {
-  std::vector<double> joints;    // rad, exactly 6 axes
+  JointVector joints;            // rad, exactly 6 axes
   bool capture = false;          // the robot stops here (fine) and the scanner captures
   std::vector<double> external;  // rad, external axes (e.g. a turntable) driven by this task:
                                  // degrees as RAPID eax_a.. (others 9E9) / KRL E1..; at most 6

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sightline/core/cancel.hpp"
+#include "sightline/core/geometry.hpp"
 
 namespace sightline::motion {
 
@@ -69,7 +70,7 @@ enum class PathStatus {
 [[nodiscard]] const char* to_string(PathStatus status);
 
 struct JointPath {
-  std::vector<std::vector<double>> waypoints;  // start, ..., goal when solved; empty otherwise
+  std::vector<JointVector> waypoints;  // start, ..., goal when solved; empty otherwise
   PathStatus status = PathStatus::kPlannerFailed;
   std::string failure;             // why not solved, in words (empty when solved)
   bool straight_line = false;      // solved by the straight segment start->goal, without OMPL

@@ -21,7 +21,7 @@
 namespace sightline {
 
 /// All axes of the cell (rad), in the layout above.
-using CellConfiguration = std::vector<double>;
+using CellConfiguration = JointVector;
 
 struct CellRobot {
   std::string name;

@@ -73,6 +73,11 @@ class CollisionWorld {
   [[nodiscard]] const Impl& impl() const { return *impl_; }
 
  private:
+  std::vector<int> add_bodies();
+  void allow_mounting_and_adjacent(const std::vector<int>& floors);
+  void allow_contact_pairs(const CollisionWorldOptions& options);
+  bool allow(int a, int b);  // exempts the pair; false if already exempt or not a pair
+
   Cell cell_;
   std::vector<CollisionBody> bodies_;
   std::vector<char> allowed_;  // bodies x bodies
