@@ -145,9 +145,8 @@ class BitState {
 // Algorithm 7: pick uniformly among the k columns of largest gain (ties by lowest index; only
 // columns of positive gain) until `required` points are covered (kFewestViews) or the solution
 // has `count` views (kMostPoints).
-void randomized_greedy_insertion(BitState& state, Columns& views, Goal goal,
-                                 std::size_t required, std::size_t count, int k, Rng& rng,
-                                 Columns& best) {
+void randomized_greedy_insertion(BitState& state, Columns& views, Goal goal, std::size_t required,
+                                 std::size_t count, int k, Rng& rng, Columns& best) {
   while (goal == Goal::kFewestViews ? state.covered() < required : views.size() < count) {
     state.top(static_cast<std::size_t>(k), best);
     if (best.empty()) return;  // nothing adds a point (kFewestViews: cannot happen if feasible)
@@ -222,8 +221,8 @@ InstanceResult run_instance(const BitProblem& p, Goal goal, const Solution& star
     randomized_greedy_insertion(state, cand.views, goal, p.required, count, o.candidates, rng,
                                 scratch);
     cand.covered = state.covered();
-    const bool improved = (goal == Goal::kFewestViews || cand.covered >= p.required) &&
-                          better(goal, cand, out.best);
+    const bool improved =
+        (goal == Goal::kFewestViews || cand.covered >= p.required) && better(goal, cand, out.best);
     budget.record(improved);
     if (improved) {
       out.best = cand;
@@ -245,17 +244,18 @@ struct Runs {
 };
 Runs run_instances(const BitProblem& p, Goal goal, const Solution& start, std::size_t lower_bound,
                    std::size_t max_no_improve, const SetCoverOptions& o, const Deadline& cap) {
-  std::vector<InstanceResult> runs(static_cast<std::size_t>(o.instances));
   const std::uint64_t stream = goal == Goal::kFewestViews ? 0 : 1000;
-  parallel_for(runs.size(), o.threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-      runs[i] = run_instance(p, goal, start, lower_bound, max_no_improve, o, cap,
-                             derive_seed(o.seed, stream + i));
-  });
-  Runs out;
   std::size_t bi = 0;
-  for (std::size_t i = 1; i < runs.size(); ++i)
-    if (better(goal, runs[i].best, runs[bi].best)) bi = i;
+  std::vector<InstanceResult> runs = sightline::run_instances<InstanceResult>(
+      static_cast<std::size_t>(o.instances), o.threads, o.seed, stream,
+      [&](std::uint64_t seed) {
+        return run_instance(p, goal, start, lower_bound, max_no_improve, o, cap, seed);
+      },
+      [&](const InstanceResult& x, const InstanceResult& y) {
+        return better(goal, x.best, y.best);
+      },
+      bi);
+  Runs out;
   for (const auto& r : runs) {
     out.total_iterations += r.iterations;
     out.capped = out.capped || r.stop == CoverStop::kTimeLimit;
@@ -416,8 +416,7 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
     bo.threads = options.threads;
     bo.time_limit = cap.active() ? std::max(cap.remaining(), 1e-3) : 0.0;
     bo.cancel = options.cancel;
-    const detail::BranchAndBoundResult bb =
-        detail::branch_and_bound_cover(a, p, greedy.views, bo);
+    const detail::BranchAndBoundResult bb = detail::branch_and_bound_cover(a, p, greedy.views, bo);
     throw_if_cancelled(options.cancel);
     result.lower_bound = bb.lower_bound;
     result.bound =

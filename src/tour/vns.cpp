@@ -210,17 +210,13 @@ TourResult vns_tour(const TourProblem& problem, const TourOptions& options) {
   }
   const Deadline cap(options.time_limit);
   const NodeInfo info = node_info(costs, options.threads);
-  std::vector<Search::Outcome> runs(static_cast<std::size_t>(options.instances));
-  parallel_for(runs.size(), options.threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      Search search(costs, info, options);
-      runs[i] = search.run(derive_seed(options.seed, i), cap);
-    }
-  });
-  throw_if_cancelled(options.cancel);
   std::size_t best = 0;
-  for (std::size_t i = 1; i < runs.size(); ++i)
-    if (runs[i].best.cost < runs[best].best.cost) best = i;
+  const std::vector<Search::Outcome> runs = run_instances<Search::Outcome>(
+      static_cast<std::size_t>(options.instances), options.threads, options.seed, 0,
+      [&](std::uint64_t seed) { return Search(costs, info, options).run(seed, cap); },
+      [](const Search::Outcome& x, const Search::Outcome& y) { return x.best.cost < y.best.cost; },
+      best);
+  throw_if_cancelled(options.cancel);
   for (const auto& r : runs) result.total_iterations += r.iterations;
   result.best_instance = static_cast<int>(best);
   result.iterations = runs[best].iterations;

@@ -7,9 +7,13 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sightline/core/cancel.hpp"
+#include "sightline/core/parallel.hpp"
+#include "sightline/core/random.hpp"
 
 namespace sightline {
 
@@ -31,14 +35,11 @@ class Deadline {
             std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                 std::chrono::duration<double>(seconds > 0 ? seconds : 0))) {}
   [[nodiscard]] bool active() const { return active_; }
-  [[nodiscard]] bool expired() const {
-    return active_ && std::chrono::steady_clock::now() >= at_;
-  }
+  [[nodiscard]] bool expired() const { return active_ && std::chrono::steady_clock::now() >= at_; }
   /// Seconds left (a large number when inactive, 0 when expired).
   [[nodiscard]] double remaining() const {
     if (!active_) return 1e300;
-    const double s =
-        std::chrono::duration<double>(at_ - std::chrono::steady_clock::now()).count();
+    const double s = std::chrono::duration<double>(at_ - std::chrono::steady_clock::now()).count();
     return s > 0 ? s : 0;
   }
 
@@ -81,12 +82,29 @@ class RoundBudget {
   std::size_t rounds_ = 0, no_improve_ = 0;
 };
 
+/// The instance loop shared by the VNS searches: runs instance i = 0..count-1 with the seed
+/// derive_seed(seed, stream + i) on up to `threads` threads (each instance writes only its own
+/// slot), then returns the index of the best by `better` (a strict order; ties keep the lowest
+/// index), so the choice does not depend on the thread count or the scheduling.
+template <typename Result, typename Run, typename Better>
+std::vector<Result> run_instances(std::size_t count, int threads, std::uint64_t seed,
+                                  std::uint64_t stream, const Run& run, const Better& better,
+                                  std::size_t& best) {
+  std::vector<Result> runs(count);
+  parallel_for(count, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) runs[i] = run(derive_seed(seed, stream + i));
+  });
+  best = 0;
+  for (std::size_t i = 1; i < runs.size(); ++i)
+    if (better(runs[i], runs[best])) best = i;
+  return runs;
+}
+
 /// The shared validation of the budgets: empty if usable, else the problem in words. `what`
 /// names the search in the message (e.g. "set cover").
 [[nodiscard]] inline std::string validate_budget(std::size_t max_no_improve,
                                                  std::size_t max_iterations, double time_limit) {
-  if (!(time_limit >= 0.0) || time_limit > 1e9)
-    return "time_limit must be between 0 and 1e9 s";
+  if (!(time_limit >= 0.0) || time_limit > 1e9) return "time_limit must be between 0 and 1e9 s";
   if (max_no_improve == 0 && max_iterations == 0)
     return "no deterministic stopping rule: set max_no_improve or max_iterations (time_limit is "
            "only a safety cap)";
