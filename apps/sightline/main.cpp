@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -33,12 +35,29 @@ const CLI::Validator kSeed(
     },
     "UINT64");
 
+// Numbers with a lower bound; messages say the bound (CLI11's own print the largest double).
+CLI::Validator at_least(double low, bool strict) {
+  return CLI::Validator(
+      [low, strict](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = end && *end == '\0' && !text.empty() && std::isfinite(v) &&
+                        (strict ? v > low : v >= low);
+        if (ok) return {};
+        return std::string("must be a number ") + (strict ? "> " : ">= ") +
+               (low == 0 ? "0" : std::to_string(low)) + ", got '" + text + "'";
+      },
+      strict ? "POSITIVE" : "NONNEGATIVE");
+}
+const CLI::Validator kNonNegative = at_least(0, false);
+const CLI::Validator kPositive = at_least(0, true);
+
 void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner_options) {
   cmd->add_flag("--json", c.json, "Print a machine-readable summary on stdout");
   cmd->add_flag("-q,--quiet", c.quiet, "No progress on stderr");
   cmd->add_option("--threads", c.threads,
                   "Worker threads (0 = all cores); results do not depend on it")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--seed", c.seed, "Seed of every randomized step (an integer, 0 to 2^64-1)")
       ->check(kSeed);
   if (mesh_options) {
@@ -104,22 +123,22 @@ int main(int argc, char** argv) {
   plan_cmd
       ->add_option("--refine", plan.refine_steps,
                    "Greedy views refined by pose perturbation (0 = off, the paper's method)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   plan_cmd
       ->add_option("--climb", plan.climb_rounds,
                    "Safety bound on hill-climbing rounds per climb (a climb ends when three "
                    "rounds in a row at halving scales find nothing better)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   plan_cmd->add_option("--depth-shift", plan.depth_shift,
                        "Refinement shifts along the optical axis (e.g. 30mm; 0 = none)");
   plan_cmd
       ->add_option("--refine-starts", plan.refine_starts,
                    "Climbs raced per refined view, from the best columns (1 = a single climb)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   plan_cmd
       ->add_option("--race-rounds", plan.race_rounds,
                    "Rounds each raced climb takes before the leader climbs on alone")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   plan_cmd->add_option("--refine-shift", plan.refine_shift,
                        "Refinement shifts along the image axes");
   plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
@@ -130,7 +149,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--scp-rounds", plan.scp_rounds,
                        "Set cover: VNS rounds without improvement per instance (l_max; the stop "
                        "rule, besides a proved optimum)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   plan_cmd->add_option("--bound-nodes", plan.bound_nodes,
                        "Set cover: branch-and-bound nodes per decision for the lower bound (0 = "
                        "only the trivial bound)");
@@ -139,7 +158,7 @@ int main(int argc, char** argv) {
                        "on the machine (plan.json says so)");
   plan_cmd->add_option("--tour-rounds", plan.tour_rounds,
                        "Tour: VNS rounds without improvement per instance (the stop rule)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   plan_cmd->add_option("--tour-time", plan.tour_time,
                        "Tour: wall-clock safety cap (t_rtsp); if it binds, the plan depends on "
                        "the machine");
@@ -157,12 +176,12 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");
   plan_cmd->add_option("--path-iterations", plan.path_iterations,
                        "RRT-Connect iterations per path leg (the stop rule)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   plan_cmd->add_option("--path-time", plan.path_time,
                        "Wall-clock safety cap of each RRT-Connect leg; if it binds, the plan "
                        "depends on the machine");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   add_common(plan_cmd, common, true, true);
 
   BenchCommandOptions bench;
@@ -173,7 +192,7 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   bench_cmd->add_option("--methods", bench.methods, "Methods, comma separated")->delimiter(',');
   bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
   bench_cmd->add_option("--climb", bench.plan.climb_rounds,
