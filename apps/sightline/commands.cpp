@@ -17,6 +17,8 @@
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/pipeline/plan.hpp"
 #include "sightline/sensor/scanner.hpp"
+#include "sightline/viewer/render.hpp"
+#include "sightline/viewer/viewer.hpp"
 
 namespace sightline::cli {
 namespace {
@@ -213,10 +215,11 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
   if (!settings.cell.empty() && p.output.empty())
     throw Error("--cell needs -o plan.json (the robot programs go beside it)");
   if (!p.output.empty()) check_output_folder(p.output);
+  if (p.render && p.output.empty()) throw Error("--render needs -o plan.json (the picture goes beside it)");
   RunControl control;
   control.cancel = cancel;
   control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
-  const Part part = Part::load(mesh_path, part_settings, control);
+  Part part = Part::load(mesh_path, part_settings, control);
   const PartPlan plan = plan_part(part, settings, control);
   std::vector<std::string> files;
   if (!p.output.empty()) {
@@ -248,6 +251,16 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
                                plan.cell_plan->cycle.total_seconds);
     }
   }
+  if (p.render) {
+    // The picture is drawn from the plan file just written, as `sightline render` would draw it.
+    const std::filesystem::path png = std::filesystem::path(p.output).replace_extension(".png");
+    const viewer::PlanFile pf = viewer::read_plan(p.output);
+    const viewer::PlanCoverage cov = viewer::compute_coverage(pf, std::move(part), control);
+    viewer::RenderOptions ro;
+    ro.threads = common.threads;
+    viewer::write_png(png, viewer::render_plan(cov, ro));
+    progress.say("wrote {}", png.string());
+  }
   return 0;
 }
 
@@ -266,6 +279,84 @@ int run_example(const std::string& shape, const std::string& output) {
   save_mesh_ply(output, mesh);
   std::fprintf(stderr, "[sightline] wrote %s (%zu triangles, millimetres)\n", output.c_str(),
                mesh.num_triangles());
+  return 0;
+}
+
+}  // namespace sightline::cli
+
+namespace sightline::cli {
+
+namespace {
+
+RunControl control_of(const Progress& progress, const CancelToken* cancel) {
+  RunControl control;
+  control.cancel = cancel;
+  control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
+  return control;
+}
+
+viewer::RenderOptions render_options(const CommonOptions& common, const ViewCommandOptions& v) {
+  viewer::RenderOptions ro;
+  const auto x = v.size.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("no x");
+    std::size_t used = 0;
+    ro.width = std::stoi(v.size.substr(0, x), &used);
+    if (used != x) throw std::invalid_argument("width");
+    ro.height = std::stoi(v.size.substr(x + 1), &used);
+    if (used != v.size.size() - x - 1) throw std::invalid_argument("height");
+  } catch (const std::exception&) {
+    throw Error("--size must be WIDTHxHEIGHT in pixels (e.g. 1600x1200), got '" + v.size + "'");
+  }
+  ro.camera = v.camera;
+  ro.threads = common.threads;
+  if (auto why = ro.validate(); !why.empty()) throw Error(why);
+  return ro;
+}
+
+}  // namespace
+
+int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel) {
+  Progress progress(common.quiet);
+  check_output_folder(v.output);
+  const RunControl control = control_of(progress, cancel);
+  const viewer::PlanFile plan = viewer::read_plan(v.plan);
+  const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
+  const std::string html = viewer::viewer_html(cov);
+  io::write_text_atomically(v.output, html);
+  progress.say("wrote {} ({:.2f} MB)", v.output, double(html.size()) / 1e6);
+  std::cout << fmt::format(
+      "viewer: {} ({} views, coverage {:.2f} %, never measurable by any candidate {:.2f} % = "
+      "{:.1f} mm^2)\n",
+      v.output, plan.selected.size(), 100 * cov.coverage, 100 * cov.never_fraction,
+      cov.never_area * 1e6);
+  return 0;
+}
+
+int run_render(const CommonOptions& common, const ViewCommandOptions& v,
+               const CancelToken* cancel) {
+  Progress progress(common.quiet);
+  const viewer::RenderOptions ro = render_options(common, v);
+  check_output_folder(v.output);
+  const RunControl control = control_of(progress, cancel);
+  const viewer::PlanFile plan = viewer::read_plan(v.plan);
+  const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
+  const auto t0 = Clock::now();
+  const viewer::Image img = viewer::render_plan(cov, ro);
+  const double seconds = since(t0);
+  viewer::write_png(v.output, img);
+  progress.say("rendered {}x{} in {:.3f} s", img.width, img.height, seconds);
+  if (common.json) {
+    print_json(json{{"plan", v.plan},
+                    {"output", v.output},
+                    {"width", img.width},
+                    {"height", img.height},
+                    {"camera", ro.camera},
+                    {"render_seconds", seconds},
+                    {"coverage_seconds", cov.seconds}});
+  } else {
+    std::cout << fmt::format("picture: {}\n", v.output);
+  }
   return 0;
 }
 

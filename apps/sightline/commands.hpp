@@ -58,6 +58,7 @@ struct PlanCommandOptions {
   std::string capture_time = "1s";
   std::string path_time = "5s";
   std::string output;  ///< plan.json path ("" = none)
+  bool render = false;  ///< --render: also write <plan>.png beside the plan (docs/viewer.md)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan,
              const CancelToken* cancel);
@@ -79,5 +80,15 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
               const CancelToken* cancel);
 
 int run_example(const std::string& shape, const std::string& output);
+
+struct ViewCommandOptions {
+  std::string plan;    ///< plan.json
+  std::string output;  ///< plan.html / plan.png
+  std::string size = "1600x1200";  ///< render only
+  std::string camera = "iso";      ///< render only: iso | front | top | view:N
+};
+int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
+int run_render(const CommonOptions& common, const ViewCommandOptions& v,
+               const CancelToken* cancel);
 
 }  // namespace sightline::cli

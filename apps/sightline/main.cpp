@@ -145,7 +145,24 @@ int main(int argc, char** argv) {
                        "depends on the machine");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(CLI::PositiveNumber);
+  plan_cmd->add_flag("--render", plan.render,
+                     "Also write a picture of the plan beside it (<plan>.png, docs/viewer.md)");
   add_common(plan_cmd, common, true, true);
+
+  ViewCommandOptions view_opts;
+  auto* view_cmd = app.add_subcommand(
+      "view", "Write a self-contained 3-D viewer of a plan (one HTML file, opens offline)");
+  view_cmd->add_option("plan", view_opts.plan, "Plan file (plan.json)")->required();
+  view_cmd->add_option("-o,--output", view_opts.output, "Viewer file (HTML)")->required();
+  add_common(view_cmd, common, false, false);
+
+  auto* render_cmd = app.add_subcommand(
+      "render", "Ray-trace a picture of a plan (PNG): coverage colours, frusta, tour");
+  render_cmd->add_option("plan", view_opts.plan, "Plan file (plan.json)")->required();
+  render_cmd->add_option("-o,--output", view_opts.output, "Picture (PNG)")->required();
+  render_cmd->add_option("--size", view_opts.size, "WIDTHxHEIGHT in pixels");
+  render_cmd->add_option("--camera", view_opts.camera, "iso, front, top or view:N (tour order)");
+  add_common(render_cmd, common, false, false);
 
   BenchCommandOptions bench;
   auto* bench_cmd = app.add_subcommand(
@@ -189,6 +206,8 @@ int main(int argc, char** argv) {
     if (*plan_cmd) return run_plan(common, mesh, plan, &g_cancel);
     if (*bench_cmd) return run_bench(common, bench, &g_cancel);
     if (*example) return run_example(shape, output);
+    if (*view_cmd) return run_view(common, view_opts, &g_cancel);
+    if (*render_cmd) return run_render(common, view_opts, &g_cancel);
   } catch (const sightline::Cancelled&) {
     std::fprintf(stderr, "sightline: interrupted; nothing was written\n");
     return 130;

@@ -256,6 +256,16 @@ std::string plan_document(const Part& part, const PartPlan& plan,
                   {"mesh_stats", mesh_stats_json(part.mesh_stats())},
                   {"points", part.points().size()},
                   {"sampling_seconds", part.sampling().seconds}};
+  // How the part was prepared, so a reader (sightline view / render) can prepare it again.
+  const PartSettings& ps = part.settings();
+  doc["input"]["settings"] = {{"units", ps.units == InputUnits::kMetre ? "m" : "mm"},
+                              {"fit_m", ps.fit_length},
+                              {"orient", ps.orient},
+                              {"sensor", ps.sensor},
+                              {"delta_max_m", ps.delta_max},
+                              {"theta_max_rad", ps.theta_max},
+                              {"oversampling", ps.oversampling},
+                              {"seed", ps.seed}};
   doc["sensor"] = {{"name", part.scanner().name}, {"delta_min_m", part.scanner().delta_min}};
   doc.update(views_json(plan));
   if (plan.cell && plan.cell_plan) {

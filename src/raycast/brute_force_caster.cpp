@@ -29,7 +29,10 @@ class BruteForceCaster final : public RayCaster {
       tri.e1 = mesh.corner(t, 1) - tri.v0;
       tri.e2 = mesh.corner(t, 2) - tri.v0;
       tri.scale2 = tri.e1.norm() * tri.e2.norm();
-      if (tri.scale2 > 0.0) tris_.push_back(tri);  // degenerate triangles hide nothing
+      if (tri.scale2 > 0.0) {  // degenerate triangles hide nothing
+        tris_.push_back(tri);
+        ids_.push_back(static_cast<std::uint32_t>(t));
+      }
     }
   }
 
@@ -49,6 +52,25 @@ class BruteForceCaster final : public RayCaster {
     for (std::size_t i = 0; i < targets.size(); ++i) hidden[i] = segment(origins[i], targets[i]);
   }
 
+  void intersect(std::span<const Vec3> origins, std::span<const Vec3> directions,
+                 std::span<RayHit> hits, double t_max) const override {
+    raycast_detail::check_sizes("brute-force", origins.size(), directions.size(), "origins",
+                                "directions");
+    raycast_detail::check_sizes("brute-force", directions.size(), hits.size(), "directions",
+                                "hits");
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      RayHit best;
+      for (std::size_t k = 0; k < tris_.size(); ++k) {
+        const double t = hit_distance(tris_[k], origins[i], directions[i]);
+        if (t > 0.0 && t <= t_max && t < best.t) {
+          best.t = t;
+          best.triangle = ids_[k];
+        }
+      }
+      hits[i] = best;
+    }
+  }
+
   [[nodiscard]] double end_tolerance() const override { return tolerance_; }
   [[nodiscard]] std::string name() const override { return "brute-force"; }
 
@@ -61,24 +83,30 @@ class BruteForceCaster final : public RayCaster {
     if (!(tfar > 0.0)) return 0;
     const Vec3 dir = d / length;
     for (const Tri& tri : tris_) {
-      const Vec3 p = dir.cross(tri.e2);
-      const double det = tri.e1.dot(p);
-      if (std::abs(det) <= 1e-12 * tri.scale2) continue;  // ray parallel to the plane
-      const double inv = 1.0 / det;
-      const Vec3 s = origin - tri.v0;
-      const double u = s.dot(p) * inv;
-      if (u < -kEdgeSlack || u > 1.0 + kEdgeSlack) continue;
-      const Vec3 q = s.cross(tri.e1);
-      const double v = dir.dot(q) * inv;
-      if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) continue;
-      const double t = tri.e2.dot(q) * inv;
+      const double t = hit_distance(tri, origin, dir);
       if (t > 0.0 && t < tfar) return 1;
     }
     return 0;
   }
 
+  // Distance along the unit direction to the triangle's plane inside it, or -1.
+  static double hit_distance(const Tri& tri, const Vec3& origin, const Vec3& dir) {
+    const Vec3 p = dir.cross(tri.e2);
+    const double det = tri.e1.dot(p);
+    if (std::abs(det) <= 1e-12 * tri.scale2) return -1.0;  // ray parallel to the plane
+    const double inv = 1.0 / det;
+    const Vec3 s = origin - tri.v0;
+    const double u = s.dot(p) * inv;
+    if (u < -kEdgeSlack || u > 1.0 + kEdgeSlack) return -1.0;
+    const Vec3 q = s.cross(tri.e1);
+    const double v = dir.dot(q) * inv;
+    if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) return -1.0;
+    return tri.e2.dot(q) * inv;
+  }
+
   double tolerance_;
   std::vector<Tri> tris_;
+  std::vector<std::uint32_t> ids_;  // mesh triangle of tris_[k]
 };
 
 }  // namespace

@@ -157,6 +157,56 @@ class EmbreeCaster final : public RayCaster {
     check_error();
   }
 
+  void intersect(std::span<const Vec3> origins, std::span<const Vec3> directions,
+                 std::span<RayHit> hits, double t_max) const override {
+    raycast_detail::check_sizes("embree", origins.size(), directions.size(), "origins",
+                                "directions");
+    raycast_detail::check_sizes("embree", directions.size(), hits.size(), "directions", "hits");
+    if (hits.empty()) return;
+    const FtzDazScope ftz;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    const float tfar = std::isfinite(t_max) ? static_cast<float>(t_max)
+                                            : std::numeric_limits<float>::infinity();
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[16];
+    const std::size_t n = hits.size();
+    for (std::size_t base = 0; base < n; base += 16) {
+      const std::size_t count = std::min<std::size_t>(16, n - base);
+      for (std::size_t lane = 0; lane < 16; ++lane) {
+        const bool live = lane < count;
+        valid[lane] = live ? -1 : 0;
+        const Vec3 o = live ? Vec3(origins[base + lane] - center_) : Vec3::Zero();
+        const Vec3 d = live ? directions[base + lane] : Vec3::UnitX();
+        packet.ray.org_x[lane] = static_cast<float>(o.x());
+        packet.ray.org_y[lane] = static_cast<float>(o.y());
+        packet.ray.org_z[lane] = static_cast<float>(o.z());
+        packet.ray.dir_x[lane] = static_cast<float>(d.x());
+        packet.ray.dir_y[lane] = static_cast<float>(d.y());
+        packet.ray.dir_z[lane] = static_cast<float>(d.z());
+        packet.ray.tnear[lane] = 0.0f;
+        packet.ray.tfar[lane] = live ? tfar : 0.0f;
+        packet.ray.time[lane] = 0.0f;
+        packet.ray.mask[lane] = 0xffffffffu;
+        packet.ray.id[lane] = 0;
+        packet.ray.flags[lane] = 0;
+        packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, scene_, &context, &packet);
+      for (std::size_t lane = 0; lane < count; ++lane) {
+        RayHit h;
+        if (packet.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID) {
+          h.t = packet.ray.tfar[lane];
+          h.triangle = packet.hit.primID[lane];
+        }
+        hits[base + lane] = h;
+      }
+    }
+    check_error();
+  }
+
   [[nodiscard]] double end_tolerance() const override { return tolerance_; }
   [[nodiscard]] std::string name() const override { return "embree"; }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -21,6 +22,15 @@ struct RayCasterOptions {
   [[nodiscard]] std::string validate() const;
 };
 
+/// The first triangle a ray meets (RayCaster::intersect). `t` is the distance along the unit
+/// direction in metres; a miss has triangle == kNoHit and t = +inf.
+struct RayHit {
+  static constexpr std::uint32_t kNoHit = std::numeric_limits<std::uint32_t>::max();
+  double t = std::numeric_limits<double>::infinity();
+  std::uint32_t triangle = kNoHit;  ///< index into the mesh the caster was built from
+  [[nodiscard]] bool hit() const { return triangle != kNoHit; }
+};
+
 /// Thread-safe for concurrent calls; each call is processed on the calling thread.
 class RayCaster {
  public:
@@ -34,6 +44,12 @@ class RayCaster {
   /// Same with one origin per segment.
   virtual void occluded(std::span<const Vec3> origins, std::span<const Vec3> targets,
                         std::span<std::uint8_t> hidden) const = 0;
+  /// Primary rays: hits[i] = the nearest triangle along origins[i] + t directions[i], t in
+  /// (0, t_max]; directions must be unit vectors. Sizes must match (else Error). Used by the
+  /// renderer (docs/viewer.md); degenerate triangles are never hit.
+  virtual void intersect(std::span<const Vec3> origins, std::span<const Vec3> directions,
+                         std::span<RayHit> hits,
+                         double t_max = std::numeric_limits<double>::infinity()) const = 0;
   [[nodiscard]] virtual double end_tolerance() const = 0;
   [[nodiscard]] virtual std::string name() const = 0;
 };
