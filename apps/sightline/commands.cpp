@@ -272,8 +272,12 @@ int run_example(const std::string& shape, const std::string& output) {
     mesh = shapes::sphere(0.08, 5);
   } else if (shape == "cavity-box") {
     mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
+  } else if (shape == "deep-hole") {
+    // A 20 mm square hole 90 mm deep: no scanner pose sees its floor with the projector and a
+    // camera at once (docs/viewer.md), the viewer's "never measurable" example.
+    mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.02, 0.09);
   } else {
-    throw Error("unknown example shape '" + shape + "' (cup, sphere, cavity-box)");
+    throw Error("unknown example shape '" + shape + "' (cup, sphere, cavity-box, deep-hole)");
   }
   mesh.transform(1000.0, Vec3::Zero());  // written in millimetres, the default input unit
   save_mesh_ply(output, mesh);

@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   render_cmd->add_option("plan", view_opts.plan, "Plan file (plan.json)")->required();
   render_cmd->add_option("-o,--output", view_opts.output, "Picture (PNG)")->required();
   render_cmd->add_option("--size", view_opts.size, "WIDTHxHEIGHT in pixels");
-  render_cmd->add_option("--camera", view_opts.camera, "iso, front, top or view:N (tour order)");
+  render_cmd->add_option("--camera", view_opts.camera, "iso, front, top, bottom or view:N (tour order)");
   add_common(render_cmd, common, false, false);
 
   BenchCommandOptions bench;
@@ -189,7 +189,7 @@ int main(int argc, char** argv) {
   std::string shape = "cup";
   auto* example = app.add_subcommand("example", "Write a generated example part (mm)");
   example->add_option("--shape", shape, "Shape")
-      ->check(CLI::IsMember({"cup", "sphere", "cavity-box"}));
+      ->check(CLI::IsMember({"cup", "sphere", "cavity-box", "deep-hole"}));
   example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
 
   try {

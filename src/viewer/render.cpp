@@ -199,12 +199,12 @@ std::vector<Segment> frustum_segments(const Frustum& f, const Pose& pose, const 
 std::string RenderOptions::validate() const {
   if (width < 16 || height < 16 || width > 16384 || height > 16384)
     return fmt::format("--size must be between 16x16 and 16384x16384, got {}x{}", width, height);
-  if (camera == "iso" || camera == "front" || camera == "top") return {};
+  if (camera == "iso" || camera == "front" || camera == "top" || camera == "bottom") return {};
   if (camera.rfind("view:", 0) == 0) {
     const std::string n = camera.substr(5);
     if (!n.empty() && n.find_first_not_of("0123456789") == std::string::npos) return {};
   }
-  return "--camera must be iso, front, top or view:N, got '" + camera + "'";
+  return "--camera must be iso, front, top, bottom or view:N, got '" + camera + "'";
 }
 
 namespace {
@@ -288,6 +288,9 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
                                  options.width, options.height);
   } else if (c == "top") {
     cam = PinholeCamera::look_at(centre + dist * Vec3::UnitZ(), centre, Vec3::UnitY(), fov,
+                                 options.width, options.height);
+  } else if (c == "bottom") {
+    cam = PinholeCamera::look_at(centre - dist * Vec3::UnitZ(), centre, Vec3::UnitY(), fov,
                                  options.width, options.height);
   } else {
     const std::size_t n = std::stoul(c.substr(5));

@@ -126,7 +126,7 @@ std::string plan_data(const PlanCoverage& cov) {
   d["palette"] = palette;
   d["view_added"] = {0, 188, 212};
   d["view_measured"] = {40, 60, 150};
-  d["point_size"] = 1.3 * part.settings().delta_max;
+  d["point_size"] = 2.0 * part.settings().delta_max;  // world units: the points tile the surface
   d["label_size"] = 0.04 * part.mesh_stats().bounds.size().norm();
   d["coverage"] = cov.coverage;
   d["never_area_m2"] = cov.never_area;

@@ -71,7 +71,7 @@ struct RenderScene {
 
 struct RenderOptions {
   int width = 1600, height = 1200;
-  std::string camera = "iso";  ///< iso | front | top | view:N (N = 1.. in tour order)
+  std::string camera = "iso";  ///< iso | front | top | bottom | view:N (N = 1.. in tour order)
   int threads = 0;
   [[nodiscard]] std::string validate() const;  ///< empty when usable, else naming the option
 };
