@@ -26,3 +26,8 @@ if(TARGET sightline_planner)
   add_executable(bench_cover bench_cover.cpp)
   target_link_libraries(bench_cover PRIVATE sightline_planner sightline_warnings)
 endif()
+if(TARGET sightline_viewer)
+  # The viewer's targets (docs/viewer.md): file size, first frame in chromium, render vs simulation.
+  add_executable(bench_viewer bench_viewer.cpp)
+  target_link_libraries(bench_viewer PRIVATE sightline_viewer fmt::fmt sightline_warnings)
+endif()
