@@ -197,6 +197,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   tour["leg_seconds"] = cp.tour.tour.leg_costs;
   tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
   return json{{"name", cell.name},
+              {"source", cell.source.string()},
               {"controller", io::to_string(cell.controller)},
               {"axes", cell.axis_names()},
               {"home", cell.home},

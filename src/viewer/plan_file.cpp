@@ -111,7 +111,7 @@ std::string figures_of(const json& doc) {
   if (sel != nullptr) {
     f["selected"] = {{"count", sel->value("count", 0)},
                      {"coverage", sel->value("coverage", 0.0)},
-                     {"target", sel->value("target", 0.0)},
+                     {"target", sel->value("target", json())},
                      {"optimal", sel->value("optimal", false)},
                      {"lower_bound", sel->value("lower_bound", 0)},
                      {"stop", sel->value("stop", "")}};
@@ -158,6 +158,7 @@ PlanFile read_plan(const std::filesystem::path& plan_json) {
     if (doc.contains("cell")) {
       const json& c = doc.at("cell");
       plan.cell = c.at("name").get<std::string>();
+      plan.cell_source = c.value("source", std::string());
       views = &c.at("selected").at("views");
       for (const json& v : *views)
         plan.configurations.push_back(v.at("configuration").get<std::vector<double>>());

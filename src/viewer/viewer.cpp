@@ -4,7 +4,9 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -12,6 +14,7 @@
 #include "sightline/core/error.hpp"
 #include "sightline/io/atomic_file.hpp"
 #include "sightline/pipeline/plan.hpp"
+#include "sightline/robot/cell.hpp"
 
 namespace sightline::viewer {
 
@@ -79,7 +82,120 @@ json frustum_json(const Frustum& f) {
   return json{{"fov_x", f.fov_x}, {"fov_y", f.fov_y}, {"z_near", f.z_near}, {"z_far", f.z_far}};
 }
 
-std::string plan_data(const PlanCoverage& cov) {
+
+void push_matrix(const Iso3& t, std::vector<float>& out) {
+  const Eigen::Matrix4d m = t.matrix();
+  for (int k = 0; k < 16; ++k) out.push_back(float(m.data()[k]));  // column-major, as THREE
+}
+
+json mesh_json(const TriangleMesh& mesh) {
+  std::vector<float> positions;
+  for (const Vec3& v : mesh.vertices)
+    for (int c = 0; c < 3; ++c) positions.push_back(float(v[c]));
+  std::vector<std::uint32_t> indices;
+  for (const auto& t : mesh.triangles) indices.insert(indices.end(), t.begin(), t.end());
+  return json{{"positions", base64(positions)}, {"indices", base64(indices)}};
+}
+
+// The cell: each robot link's collision shapes (link frame), the obstacles (world), and per
+// frame (every waypoint of every leg, the captures included) world_T_link of every link and
+// world_T_part, by forward kinematics of the URDF chains.
+json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
+  const PlanFile& plan = cov.plan;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string which =
+      !plan.cell_source.empty() && fs::is_regular_file(plan.cell_source, ec) ? plan.cell_source
+                                                                             : plan.cell;
+  const Cell cell =
+      cell_by_name_or_file(which, data_directory(options.data_dir), cov.part.mesh());
+  json links = json::array();
+  for (std::size_t r = 0; r < cell.robots.size(); ++r) {
+    const RobotModel& model = *cell.robots[r].model;
+    for (const RobotLink& link : model.links()) {
+      TriangleMesh merged;
+      for (const CollisionShape& shape : link.shapes) {
+        TriangleMesh m = shape.mesh;
+        Pose p;
+        p.position = shape.link_T_shape.translation();
+        p.orientation = Quat(shape.link_T_shape.rotation());
+        m.transform(p);
+        merged.append(m);
+      }
+      json l = mesh_json(merged);
+      l["robot"] = cell.robots[r].name;
+      l["name"] = link.name;
+      links.push_back(l);
+    }
+  }
+  TriangleMesh obstacles;
+  for (const Obstacle& o : cell.obstacles)
+    if (!o.floor) obstacles.append(o.mesh);
+  // Frames: the legs' waypoints in order; leg k ends at the capture of view k.
+  std::vector<CellConfiguration> frames;
+  std::vector<std::size_t> capture_frame;
+  for (std::size_t k = 0; k < std::max(plan.legs.size(), plan.configurations.size()); ++k) {
+    // Joint-space straight lines between waypoints (how the paths are executed), in steps of at
+    // most 2 degrees per axis so the playback is smooth.
+    if (k < plan.legs.size()) {
+      const auto& wps = plan.legs[k].waypoints;
+      for (std::size_t w = 0; w < wps.size(); ++w) {
+        if (w > 0 && wps[w].size() == wps[w - 1].size()) {
+          double step = 0;
+          for (std::size_t a = 0; a < wps[w].size(); ++a)
+            step = std::max(step, std::abs(wps[w][a] - wps[w - 1][a]));
+          const int n = std::min(500, int(std::ceil(step / (2.0 * 3.14159265358979 / 180))));
+          for (int i = 1; i < n; ++i) {
+            CellConfiguration q(wps[w].size());
+            for (std::size_t a = 0; a < q.size(); ++a)
+              q[a] = wps[w - 1][a] + (wps[w][a] - wps[w - 1][a]) * double(i) / n;
+            frames.push_back(q);
+          }
+        }
+        frames.push_back(wps[w]);
+      }
+    }
+    if (k < plan.configurations.size()) {
+      if (frames.empty() || frames.back() != plan.configurations[k])
+        frames.push_back(plan.configurations[k]);
+      capture_frame.push_back(frames.size() - 1);
+    }
+  }
+  std::vector<float> link_poses, part_poses;
+  std::vector<Iso3> base_T_link;
+  BoundingBox bounds;
+  for (const CellConfiguration& q : frames) {
+    if (int(q.size()) != cell.num_axes())
+      throw Error(with_file(plan.path.string(),
+                            fmt::format("a waypoint has {} axes, the cell '{}' has {}", q.size(),
+                                        cell.name, cell.num_axes())));
+    for (std::size_t r = 0; r < cell.robots.size(); ++r) {
+      const Joints j = cell.robot_joints(q, int(r));
+      cell.robots[r].model->link_poses(j.data(), base_T_link);
+      for (const Iso3& t : base_T_link) {
+        const Iso3 w = cell.robots[r].world_T_base * t;
+        push_matrix(w, link_poses);
+        bounds.extend(w.translation());
+      }
+    }
+    const Iso3 wp = cell.world_T_part(q);
+    push_matrix(wp, part_poses);
+    bounds.extend(wp * cov.part.mesh_stats().bounds.min);
+    bounds.extend(wp * cov.part.mesh_stats().bounds.max);
+  }
+  return json{{"name", cell.name},
+              {"links", links},
+              {"obstacles", mesh_json(obstacles)},
+              {"frames", frames.size()},
+              {"link_poses", base64(link_poses)},
+              {"part_poses", base64(part_poses)},
+              {"capture_frame", capture_frame},
+              {"legs", plan.legs.size()},
+              {"center", {bounds.center().x(), bounds.center().y(), bounds.center().z()}},
+              {"radius", 0.5 * bounds.size().norm()}};
+}
+
+std::string plan_data(const PlanCoverage& cov, const ViewerOptions& options) {
   const Part& part = cov.part;
   const TriangleMesh& mesh = part.mesh();
   std::vector<float> positions;
@@ -161,6 +277,7 @@ std::string plan_data(const PlanCoverage& cov) {
     const Vec3& h = cov.plan.home->position;
     d["home"] = {h.x(), h.y(), h.z()};
   }
+  if (!cov.plan.cell.empty()) d["cell"] = cell_data(cov, options);
   return "window.SIGHTLINE_DATA = " + d.dump() + ";";
 }
 
@@ -175,7 +292,7 @@ std::string viewer_html(const PlanCoverage& coverage, const ViewerOptions& optio
       read_file(options.three_dir / "examples" / "js" / "controls" / "OrbitControls.js", hint);
   replace_once(html, "/*@@THREE_JS@@*/", three, tpl.string());
   replace_once(html, "/*@@ORBIT_CONTROLS_JS@@*/", orbit, tpl.string());
-  replace_once(html, "/*@@PLAN_DATA@@*/", plan_data(coverage), tpl.string());
+  replace_once(html, "/*@@PLAN_DATA@@*/", plan_data(coverage, options), tpl.string());
   return html;
 }
 

@@ -42,14 +42,16 @@ struct Page {
   std::size_t views = 0, triangles = 0, points = 0, never = 0;
 };
 
-Page make_page(const fs::path& dir, TriangleMesh mesh) {
+Page make_page(const fs::path& dir, TriangleMesh mesh, const std::string& cell = "") {
   mesh.transform(1000.0, Vec3::Zero());
   const fs::path mesh_file = dir / "part.ply";
   save_mesh_ply(mesh_file, mesh);
   PartSettings ps;
   ps.delta_max = 2e-3;
   const Part part = Part::load(mesh_file, ps);
-  const PartPlan plan = plan_part(part, PlanSettings{});
+  PlanSettings settings;
+  settings.cell = cell;
+  const PartPlan plan = plan_part(part, settings);
   write_plan(dir / "plan.json", part, plan);
   const PlanCoverage cov = compute_coverage(read_plan(dir / "plan.json"));
   Page p;
@@ -189,5 +191,30 @@ TEST(ViewerBrowser, DeepHoleFloorInTheNeverMeasuredColour) {
     }
   EXPECT_GT(inside, 400u) << "the hole's floor is not in the never-measured colour";
   EXPECT_LT(outside, inside / 10 + 50) << "never-measured colour away from the hole";
+  fs::remove_all(dir);
+}
+
+TEST(ViewerBrowser, CellPlanPosesTheRobotsAtEachCapture) {
+  const fs::path dir = temp_dir("cell");
+  const Page page = make_page(dir, shapes::cup(0.06, 0.12, 0.004, 64), "abb-dual");
+  const nlohmann::json s = page_status(dir, page);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s.value("ok", false), true) << s.dump();
+  EXPECT_EQ(s["views"], page.views);
+  ASSERT_TRUE(s["cell"].is_object()) << s.dump();
+  EXPECT_GE(s["cell"]["links"].get<int>(), 12);  // two 6-axis arms and their bases
+  EXPECT_EQ(s["cell"]["captures"], page.views);
+  EXPECT_GT(s["cell"]["frames"].get<int>(), 2 * int(page.views));  // the paths between captures
+  // At view 1 from the scanner's own pose, the part fills the middle of the picture.
+  const Picture shot = screenshot(dir, page, "#camera=view:1");
+  ASSERT_GT(shot.w, kPanel);
+  const int cx = (shot.w - kPanel) / 2, cy = shot.h / 2;
+  std::size_t part = 0;
+  for (int y = cy - 30; y < cy + 30; ++y)
+    for (int x = cx - 30; x < cx + 30; ++x) {
+      const unsigned char* px = shot.at(x, y);
+      part += px[0] < 240 || px[1] < 240 || px[2] < 240;
+    }
+  EXPECT_GT(part, 3000u) << "the scanner of view 1 does not look at the part";
   fs::remove_all(dir);
 }

@@ -42,6 +42,7 @@ struct PlanFile {
   std::vector<std::size_t> selected;  ///< candidate indices of the selected views, tour order
   std::optional<Pose> home;           ///< tour.home (no cell)
   std::string cell;                   ///< cell.name, "" without a cell
+  std::string cell_source;            ///< cell.source: the cell YAML ("" in older documents)
   std::vector<std::vector<double>> configurations;  ///< cell: per selected view, rad
   std::vector<CellLegPath> legs;                    ///< cell: the RRT-Connect paths
   std::string figures_json;  ///< compact JSON of the plan's figures (method, parameters,
