@@ -112,7 +112,8 @@ int main(int argc, char** argv) {
       wall_s.push_back(since(t));
       fs::remove_all(profile);
       std::smatch m;
-      if (std::regex_search(dom, m, std::regex("\"ok\":(true|false).*\"first_frame_ms\":([0-9.]+)"))) {
+      if (std::regex_search(dom, m,
+                            std::regex("\"ok\":(true|false).*\"first_frame_ms\":([0-9.]+)"))) {
         ok = ok && m[1] == "true";
         first_frame_ms.push_back(std::stod(m[2].str()));
       } else {
@@ -124,13 +125,14 @@ int main(int argc, char** argv) {
         "\"prepare_seconds\": {:.3f}, \"render_1600x1200_seconds\": {:.3f}, "
         "\"primary_rays\": {}, \"simulate_100_views_seconds\": {:.3f}, \"render_over_simulation\": "
         "{:.3f}, \"viewer_bytes\": {}, \"viewer_ok\": {}, \"first_frame_ms\": {:.0f}, "
-        "\"chromium_wall_seconds\": {:.2f}, \"runs\": {}, \"threads\": {}, \"load_before\": \"{}\", "
+        "\"chromium_wall_seconds\": {:.2f}, \"runs\": {}, \"threads\": {}, \"load_before\": "
+        "\"{}\", "
         "\"load_after\": \"{}\"}}\n",
         plan_path.string(), cov.part.points().size(), cov.part.mesh().num_triangles(),
         plan.selected.size(), prepare, median(render_s), std::size_t(ro.width) * ro.height,
         median(simulate_s), median(render_s) / median(simulate_s), bytes, ok ? "true" : "false",
-        median(first_frame_ms), median(wall_s), runs, ::sysconf(_SC_NPROCESSORS_ONLN),
-        load_before, load_average());
+        median(first_frame_ms), median(wall_s), runs, ::sysconf(_SC_NPROCESSORS_ONLN), load_before,
+        load_average());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_viewer: %s\n", e.what());
     return 1;

@@ -215,7 +215,8 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
   if (!settings.cell.empty() && p.output.empty())
     throw Error("--cell needs -o plan.json (the robot programs go beside it)");
   if (!p.output.empty()) check_output_folder(p.output);
-  if (p.render && p.output.empty()) throw Error("--render needs -o plan.json (the picture goes beside it)");
+  if (p.render && p.output.empty())
+    throw Error("--render needs -o plan.json (the picture goes beside it)");
   RunControl control;
   control.cancel = cancel;
   control.progress = [&progress](const std::string& m) { progress.say("{}", m); };

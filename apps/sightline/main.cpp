@@ -161,7 +161,8 @@ int main(int argc, char** argv) {
   render_cmd->add_option("plan", view_opts.plan, "Plan file (plan.json)")->required();
   render_cmd->add_option("-o,--output", view_opts.output, "Picture (PNG)")->required();
   render_cmd->add_option("--size", view_opts.size, "WIDTHxHEIGHT in pixels");
-  render_cmd->add_option("--camera", view_opts.camera, "iso, front, top, bottom or view:N (tour order)");
+  render_cmd->add_option("--camera", view_opts.camera,
+                         "iso, front, top, bottom or view:N (tour order)");
   add_common(render_cmd, common, false, false);
 
   BenchCommandOptions bench;

@@ -167,8 +167,8 @@ class EmbreeCaster final : public RayCaster {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    const float tfar = std::isfinite(t_max) ? static_cast<float>(t_max)
-                                            : std::numeric_limits<float>::infinity();
+    const float tfar =
+        std::isfinite(t_max) ? static_cast<float>(t_max) : std::numeric_limits<float>::infinity();
     alignas(64) RTCRayHit16 packet;
     alignas(64) int valid[16];
     const std::size_t n = hits.size();

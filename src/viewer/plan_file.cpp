@@ -43,8 +43,8 @@ PartSettings settings_of(const json& doc) {
   const json& input = doc.at("input");
   if (input.contains("settings")) {
     const json& st = input.at("settings");
-    s.units = st.at("units").get<std::string>() == "m" ? InputUnits::kMetre
-                                                       : InputUnits::kMillimetre;
+    s.units =
+        st.at("units").get<std::string>() == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
     s.fit_length = st.at("fit_m").get<double>();
     s.orient = st.at("orient").get<bool>();
     s.sensor = st.at("sensor").get<std::string>();
@@ -82,8 +82,8 @@ std::filesystem::path resolve_mesh(const std::filesystem::path& plan, const std:
     const fs::path beside = plan.parent_path() / as_written.filename();
     if (fs::is_regular_file(beside, ec)) return beside;
   }
-  throw Error(with_file(plan.string(), "the mesh it names, " + mesh +
-                                           ", does not exist (nor beside the plan)"));
+  throw Error(with_file(plan.string(),
+                        "the mesh it names, " + mesh + ", does not exist (nor beside the plan)"));
 }
 
 std::string figures_of(const json& doc) {
@@ -93,7 +93,8 @@ std::string figures_of(const json& doc) {
   f["sensor"] = doc["sensor"]["name"];
   f["parameters"] = doc["parameters"];
   if (doc.contains("evaluation")) f["evaluation"] = doc["evaluation"];
-  if (doc.contains("statistics")) f["viewpoints_simulated"] = doc["statistics"].value("viewpoints_simulated", 0);
+  if (doc.contains("statistics"))
+    f["viewpoints_simulated"] = doc["statistics"].value("viewpoints_simulated", 0);
   const json* sel = nullptr;
   if (doc.contains("cell")) {
     const json& c = doc["cell"];
@@ -233,7 +234,9 @@ const char* to_string(PointClass c) {
 
 namespace {
 
-bool close(double a, double b, double scale) { return std::abs(a - b) <= 1e-6 * scale; }
+bool close(double a, double b, double scale) {
+  return std::abs(a - b) <= 1e-6 * scale;
+}
 
 void check_mesh(const PlanFile& plan, const Part& part) {
   const MeshStatistics& s = part.mesh_stats();

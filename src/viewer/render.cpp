@@ -79,8 +79,10 @@ bool clip2d(double x0, double y0, double x1, double y1, double xmin, double ymin
       if (q[k] < 0) return false;
     } else {
       const double r = q[k] / p[k];
-      if (p[k] < 0) t0 = std::max(t0, r);
-      else t1 = std::min(t1, r);
+      if (p[k] < 0)
+        t0 = std::max(t0, r);
+      else
+        t1 = std::min(t1, r);
     }
   }
   return t0 <= t1;
@@ -253,8 +255,8 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
   for (std::size_t j : cov.plan.selected) views.push_back(cov.plan.candidates[j]);
   for (const Pose& v : views) {
     if (scanner.projector) {
-      auto s = frustum_segments(scanner.projector->frustum, v * scanner.projector->pose,
-                                {31, 58, 147});
+      auto s =
+          frustum_segments(scanner.projector->frustum, v * scanner.projector->pose, {31, 58, 147});
       scene.segments.insert(scene.segments.end(), s.begin(), s.end());
     } else {
       auto s = frustum_segments(reference, v, {31, 58, 147});
@@ -262,8 +264,7 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
     }
     for (const Device& cam : scanner.cameras) {
       const Pose p = v * cam.pose;
-      scene.segments.push_back(
-          {p.position, p.apply(Vec3(0, 0, cam.frustum.z_far)), {0, 150, 160}});
+      scene.segments.push_back({p.position, p.apply(Vec3(0, 0, cam.frustum.z_far)), {0, 150, 160}});
     }
   }
   // The tour through the view origins (from home and back when the plan has one).
@@ -271,7 +272,8 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
   if (cov.plan.home) tour.push_back(cov.plan.home->position);
   for (const Pose& v : views) tour.push_back(v.position);
   if (cov.plan.home) tour.push_back(cov.plan.home->position);
-  for (std::size_t k = 1; k < tour.size(); ++k) scene.segments.push_back({tour[k - 1], tour[k], {0, 0, 0}});
+  for (std::size_t k = 1; k < tour.size(); ++k)
+    scene.segments.push_back({tour[k - 1], tour[k], {0, 0, 0}});
 
   const BoundingBox box = part.mesh_stats().bounds;
   const Vec3 centre = box.center();
@@ -307,8 +309,7 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
   const int scale = std::max(1, options.height / 400);
   for (std::size_t k = 0; k < views.size(); ++k) {
     const Vec3 q = cam.project(views[k].position);
-    if (q.z() <= 0 || q.x() < 0 || q.y() < 0 || q.x() >= img.width || q.y() >= img.height)
-      continue;
+    if (q.z() <= 0 || q.x() < 0 || q.y() < 0 || q.x() >= img.width || q.y() >= img.height) continue;
     draw_label(img, int(q.x()) + 2 * scale, int(q.y()) - 8 * scale, std::to_string(k + 1), scale);
   }
   return img;

@@ -82,7 +82,6 @@ json frustum_json(const Frustum& f) {
   return json{{"fov_x", f.fov_x}, {"fov_y", f.fov_y}, {"z_near", f.z_near}, {"z_far", f.z_far}};
 }
 
-
 void push_matrix(const Iso3& t, std::vector<float>& out) {
   const Eigen::Matrix4d m = t.matrix();
   for (int k = 0; k < 16; ++k) out.push_back(float(m.data()[k]));  // column-major, as THREE
@@ -104,11 +103,10 @@ json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
   const PlanFile& plan = cov.plan;
   namespace fs = std::filesystem;
   std::error_code ec;
-  const std::string which =
-      !plan.cell_source.empty() && fs::is_regular_file(plan.cell_source, ec) ? plan.cell_source
-                                                                             : plan.cell;
-  const Cell cell =
-      cell_by_name_or_file(which, data_directory(options.data_dir), cov.part.mesh());
+  const std::string which = !plan.cell_source.empty() && fs::is_regular_file(plan.cell_source, ec)
+                                ? plan.cell_source
+                                : plan.cell;
+  const Cell cell = cell_by_name_or_file(which, data_directory(options.data_dir), cov.part.mesh());
   json links = json::array();
   for (std::size_t r = 0; r < cell.robots.size(); ++r) {
     const RobotModel& model = *cell.robots[r].model;
@@ -166,9 +164,9 @@ json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
   BoundingBox bounds;
   for (const CellConfiguration& q : frames) {
     if (int(q.size()) != cell.num_axes())
-      throw Error(with_file(plan.path.string(),
-                            fmt::format("a waypoint has {} axes, the cell '{}' has {}", q.size(),
-                                        cell.name, cell.num_axes())));
+      throw Error(
+          with_file(plan.path.string(), fmt::format("a waypoint has {} axes, the cell '{}' has {}",
+                                                    q.size(), cell.name, cell.num_axes())));
     for (std::size_t r = 0; r < cell.robots.size(); ++r) {
       const Joints j = cell.robot_joints(q, int(r));
       cell.robots[r].model->link_poses(j.data(), base_T_link);

@@ -27,8 +27,8 @@ using namespace sightline::viewer;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("sightline_viewer_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("sightline_viewer_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -41,8 +41,8 @@ void save_mm(const fs::path& path, TriangleMesh mesh) {
 
 // Looking down -z from (0, 0, 1) at the origin, up = +y, fov_y 90 deg: f = height / 2.
 PinholeCamera down_camera(int w, int h) {
-  return PinholeCamera::look_at(Vec3(0, 0, 1), Vec3::Zero(), Vec3::UnitY(),
-                                std::numbers::pi / 2, w, h);
+  return PinholeCamera::look_at(Vec3(0, 0, 1), Vec3::Zero(), Vec3::UnitY(), std::numbers::pi / 2, w,
+                                h);
 }
 
 int colour_distance(const Rgb& a, const Rgb& b) {
@@ -256,9 +256,9 @@ struct CliRun {
 
 CliRun run(const std::string& args) {
   static int counter = 0;
-  const fs::path err_file = fs::temp_directory_path() /
-                            ("sightline_viewer_err_" + std::to_string(::getpid()) + "_" +
-                             std::to_string(counter++));
+  const fs::path err_file =
+      fs::temp_directory_path() /
+      ("sightline_viewer_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
   CliRun r{};
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -303,10 +303,12 @@ TEST(ViewerBadInput, ForeignJson) {
   std::ofstream(dir / "plan.json") << R"({"type": "FeatureCollection", "features": []})";
   expect_refused(dir / "plan.json", (dir / "plan.json").string() + ": not a sightline plan");
   // A sightline views file is not a plan either.
-  std::ofstream(dir / "plan.json") << R"({"views": [{"position": [0, 0, 1], "orientation": [0, 0, 0, 1]}]})";
+  std::ofstream(dir / "plan.json")
+      << R"({"views": [{"position": [0, 0, 1], "orientation": [0, 0, 0, 1]}]})";
   expect_refused(dir / "plan.json", "not a sightline plan");
   // A plan with a key of the wrong type.
-  std::ofstream(dir / "plan.json") << R"({"format": "sightline-plan", "format_version": 1, "input": 3})";
+  std::ofstream(dir / "plan.json")
+      << R"({"format": "sightline-plan", "format_version": 1, "input": 3})";
   expect_refused(dir / "plan.json", "not a readable sightline plan");
   fs::remove_all(dir);
 }
@@ -314,8 +316,8 @@ TEST(ViewerBadInput, ForeignJson) {
 TEST(ViewerBadInput, MissingMesh) {
   const BoxPlan b = write_box_plan("missing");
   fs::remove(b.mesh);
-  expect_refused(b.plan, b.plan.string() + ": the mesh it names, " + b.mesh.string() +
-                             ", does not exist");
+  expect_refused(b.plan,
+                 b.plan.string() + ": the mesh it names, " + b.mesh.string() + ", does not exist");
   fs::remove_all(b.dir);
 }
 

@@ -29,8 +29,8 @@ namespace {
 const char* kChromium = "/usr/bin/chromium";
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("sightline_browser_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("sightline_browser_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -95,8 +95,7 @@ nlohmann::json page_status(const fs::path& dir, const Page& page) {
   const std::string dom = chromium(dir, "--dump-dom", "file://" + page.html.string());
   std::smatch m;
   if (!std::regex_search(dom, m, std::regex("<pre id=\"status\">([^<]*)</pre>"))) {
-    ADD_FAILURE() << "no #status element in the DOM chromium dumped (" << dom.size()
-                  << " bytes)";
+    ADD_FAILURE() << "no #status element in the DOM chromium dumped (" << dom.size() << " bytes)";
     return {};
   }
   return nlohmann::json::parse(m[1].str());

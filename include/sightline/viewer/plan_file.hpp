@@ -37,8 +37,8 @@ struct PlanFile {
   std::filesystem::path mesh;  ///< the mesh file, resolved (as written, else beside the plan)
   PartSettings settings;       ///< how the part was prepared (input.settings or the fallback)
   ExpectedMesh expected;
-  std::size_t points = 0;        ///< input.points: surface points the plan was made on
-  std::vector<Pose> candidates;  ///< viewpoints: every simulated viewpoint, by index
+  std::size_t points = 0;             ///< input.points: surface points the plan was made on
+  std::vector<Pose> candidates;       ///< viewpoints: every simulated viewpoint, by index
   std::vector<std::size_t> selected;  ///< candidate indices of the selected views, tour order
   std::optional<Pose> home;           ///< tour.home (no cell)
   std::string cell;                   ///< cell.name, "" without a cell
@@ -71,17 +71,18 @@ inline constexpr int kPointClasses = 5;
 struct PlanCoverage {
   PlanFile plan;
   Part part;
-  std::vector<std::uint8_t> counts{};  ///< per point: selected views measuring it (saturates at 255)
+  std::vector<std::uint8_t>
+      counts{};  ///< per point: selected views measuring it (saturates at 255)
   std::vector<std::uint8_t> measurable{};  ///< per point: 1 iff some candidate measures it
   std::vector<PointClass> classes{};       ///< per point
   std::vector<std::vector<std::uint32_t>> view_points{};  ///< per selected view (tour order)
-  std::vector<std::size_t> view_adds{};  ///< per selected view: points no earlier view measured
+  std::vector<std::size_t> view_adds{};     ///< per selected view: points no earlier view measured
   std::vector<std::uint16_t> first_view{};  ///< per point: tour index of the first selected view
-                                          ///< measuring it, 0xffff = none
-  double coverage = 0;     ///< fraction of points the selected views measure
-  double never_fraction = 0;  ///< fraction of points no candidate measures
-  double never_area = 0;      ///< m^2: never_fraction x the mesh area (points are uniform)
-  double seconds = 0;         ///< preparing and simulating
+                                            ///< measuring it, 0xffff = none
+  double coverage = 0;                      ///< fraction of points the selected views measure
+  double never_fraction = 0;                ///< fraction of points no candidate measures
+  double never_area = 0;  ///< m^2: never_fraction x the mesh area (points are uniform)
+  double seconds = 0;     ///< preparing and simulating
 };
 
 /// Prepares the part again (Part::load with the plan's settings), checks it is the mesh the plan

@@ -13,8 +13,8 @@
 #include "sightline/core/geometry.hpp"
 #include "sightline/mesh/mesh.hpp"
 #include "sightline/raycast/ray_caster.hpp"
-#include "sightline/visibility/simulation.hpp"
 #include "sightline/viewer/plan_file.hpp"
+#include "sightline/visibility/simulation.hpp"
 
 namespace sightline::viewer {
 
