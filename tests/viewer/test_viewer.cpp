@@ -79,8 +79,11 @@ TEST(RayCasterIntersect, EmbreeAgreesWithBruteForce) {
   // t_max cuts hits beyond it.
   std::vector<RayHit> c(origins.size());
   embree->intersect(origins, dirs, c, 0.05);
-  for (std::size_t i = 0; i < c.size(); ++i)
-    if (c[i].hit()) EXPECT_LE(c[i].t, 0.05 + 1e-6);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c[i].hit()) {
+      EXPECT_LE(c[i].t, 0.05 + 1e-6);
+    }
+  }
   std::vector<RayHit> wrong(3);
   EXPECT_THROW(embree->intersect(origins, dirs, wrong), Error);
 }
