@@ -96,42 +96,71 @@ json mesh_json(const TriangleMesh& mesh) {
   return json{{"positions", base64(positions)}, {"indices", base64(indices)}};
 }
 
-// The cell: each robot link's collision shapes (link frame), the obstacles (world), and per
-// frame (every waypoint of every leg, the captures included) world_T_link of every link and
-// world_T_part, by forward kinematics of the URDF chains.
 json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
+  const CellFrames cf = cell_frames(cov, options.data_dir);
+  json links = json::array();
+  for (std::size_t l = 0; l < cf.link_meshes.size(); ++l) {
+    json j = mesh_json(cf.link_meshes[l]);
+    j["robot"] = cf.link_robot[l];
+    j["name"] = cf.link_name[l];
+    links.push_back(j);
+  }
+  std::vector<float> link_poses, part_poses;
+  BoundingBox bounds;
+  const BoundingBox part_box = cov.part.mesh_stats().bounds;
+  for (std::size_t f = 0; f < cf.frames.size(); ++f) {
+    for (const Iso3& w : cf.world_T_link[f]) {
+      push_matrix(w, link_poses);
+      bounds.extend(w.translation());
+    }
+    push_matrix(cf.world_T_part[f], part_poses);
+    bounds.extend(cf.world_T_part[f] * part_box.min);
+    bounds.extend(cf.world_T_part[f] * part_box.max);
+  }
+  return json{{"name", cf.name},
+              {"links", links},
+              {"obstacles", mesh_json(cf.obstacles)},
+              {"frames", cf.frames.size()},
+              {"link_poses", base64(link_poses)},
+              {"part_poses", base64(part_poses)},
+              {"capture_frame", cf.capture_frame},
+              {"legs", cov.plan.legs.size()},
+              {"center", {bounds.center().x(), bounds.center().y(), bounds.center().z()}},
+              {"radius", 0.5 * bounds.size().norm()}};
+}
+
+}  // namespace
+
+CellFrames cell_frames(const PlanCoverage& cov, const std::filesystem::path& data_dir) {
   const PlanFile& plan = cov.plan;
   namespace fs = std::filesystem;
   std::error_code ec;
   const std::string which = !plan.cell_source.empty() && fs::is_regular_file(plan.cell_source, ec)
                                 ? plan.cell_source
                                 : plan.cell;
-  const Cell cell = cell_by_name_or_file(which, data_directory(options.data_dir), cov.part.mesh());
-  json links = json::array();
+  const Cell cell = cell_by_name_or_file(which, data_directory(data_dir), cov.part.mesh());
+  CellFrames cf;
+  cf.name = cell.name;
   for (std::size_t r = 0; r < cell.robots.size(); ++r) {
     const RobotModel& model = *cell.robots[r].model;
+    if (int(r) == cell.scanner.robot) {
+      cf.scanner_link = cf.link_meshes.size() + std::size_t(model.tip_link());
+      cf.scanner_link_T_scanner = model.tip_link_T_tip() * cell.scanner.tool0_T_scanner;
+    }
     for (const RobotLink& link : model.links()) {
       TriangleMesh merged;
       for (const CollisionShape& shape : link.shapes) {
         TriangleMesh m = shape.mesh;
-        Pose p;
-        p.position = shape.link_T_shape.translation();
-        p.orientation = Quat(shape.link_T_shape.rotation());
-        m.transform(p);
+        m.transform(Pose(shape.link_T_shape));
         merged.append(m);
       }
-      json l = mesh_json(merged);
-      l["robot"] = cell.robots[r].name;
-      l["name"] = link.name;
-      links.push_back(l);
+      cf.link_meshes.push_back(std::move(merged));
+      cf.link_robot.push_back(cell.robots[r].name);
+      cf.link_name.push_back(link.name);
     }
   }
-  TriangleMesh obstacles;
   for (const Obstacle& o : cell.obstacles)
-    if (!o.floor) obstacles.append(o.mesh);
-  // Frames: the legs' waypoints in order; leg k ends at the capture of view k.
-  std::vector<CellConfiguration> frames;
-  std::vector<std::size_t> capture_frame;
+    if (!o.floor) cf.obstacles.append(o.mesh);
   for (std::size_t k = 0; k < std::max(plan.legs.size(), plan.configurations.size()); ++k) {
     // Joint-space straight lines between waypoints (how the paths are executed), in steps of at
     // most 2 degrees per axis so the playback is smooth.
@@ -144,54 +173,40 @@ json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
             step = std::max(step, std::abs(wps[w][a] - wps[w - 1][a]));
           const int n = std::min(500, int(std::ceil(step / (2.0 * 3.14159265358979 / 180))));
           for (int i = 1; i < n; ++i) {
-            CellConfiguration q(wps[w].size());
+            std::vector<double> q(wps[w].size());
             for (std::size_t a = 0; a < q.size(); ++a)
               q[a] = wps[w - 1][a] + (wps[w][a] - wps[w - 1][a]) * double(i) / n;
-            frames.push_back(q);
+            cf.frames.push_back(q);
           }
         }
-        frames.push_back(wps[w]);
+        cf.frames.push_back(wps[w]);
       }
     }
     if (k < plan.configurations.size()) {
-      if (frames.empty() || frames.back() != plan.configurations[k])
-        frames.push_back(plan.configurations[k]);
-      capture_frame.push_back(frames.size() - 1);
+      if (cf.frames.empty() || cf.frames.back() != plan.configurations[k])
+        cf.frames.push_back(plan.configurations[k]);
+      cf.capture_frame.push_back(cf.frames.size() - 1);
     }
   }
-  std::vector<float> link_poses, part_poses;
   std::vector<Iso3> base_T_link;
-  BoundingBox bounds;
-  for (const CellConfiguration& q : frames) {
+  for (const auto& q : cf.frames) {
     if (int(q.size()) != cell.num_axes())
       throw Error(
           with_file(plan.path.string(), fmt::format("a waypoint has {} axes, the cell '{}' has {}",
                                                     q.size(), cell.name, cell.num_axes())));
+    std::vector<Iso3> links;
     for (std::size_t r = 0; r < cell.robots.size(); ++r) {
       const Joints j = cell.robot_joints(q, int(r));
       cell.robots[r].model->link_poses(j.data(), base_T_link);
-      for (const Iso3& t : base_T_link) {
-        const Iso3 w = cell.robots[r].world_T_base * t;
-        push_matrix(w, link_poses);
-        bounds.extend(w.translation());
-      }
+      for (const Iso3& t : base_T_link) links.push_back(cell.robots[r].world_T_base * t);
     }
-    const Iso3 wp = cell.world_T_part(q);
-    push_matrix(wp, part_poses);
-    bounds.extend(wp * cov.part.mesh_stats().bounds.min);
-    bounds.extend(wp * cov.part.mesh_stats().bounds.max);
+    cf.world_T_link.push_back(std::move(links));
+    cf.world_T_part.push_back(cell.world_T_part(q));
   }
-  return json{{"name", cell.name},
-              {"links", links},
-              {"obstacles", mesh_json(obstacles)},
-              {"frames", frames.size()},
-              {"link_poses", base64(link_poses)},
-              {"part_poses", base64(part_poses)},
-              {"capture_frame", capture_frame},
-              {"legs", plan.legs.size()},
-              {"center", {bounds.center().x(), bounds.center().y(), bounds.center().z()}},
-              {"radius", 0.5 * bounds.size().norm()}};
+  return cf;
 }
+
+namespace {
 
 std::string plan_data(const PlanCoverage& cov, const ViewerOptions& options) {
   const Part& part = cov.part;

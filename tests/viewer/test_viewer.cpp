@@ -351,3 +351,38 @@ TEST(ViewerBadInput, BadOptions) {
   EXPECT_TRUE(fs::exists(out));
   fs::remove_all(b.dir);
 }
+
+TEST(CellFrames, ScannerOnItsRobotMeetsEveryViewAtItsCapture) {
+  const fs::path dir = temp_dir("cell");
+  const fs::path mesh = dir / "cup.ply";
+  save_mm(mesh, shapes::cup(0.06, 0.12, 0.004, 32));
+  PartSettings ps;
+  ps.delta_max = 3e-3;
+  const Part part = Part::load(mesh, ps);
+  PlanSettings settings;
+  settings.cell = "abb-dual";
+  const PartPlan plan = plan_part(part, settings);
+  write_plan(dir / "plan.json", part, plan);
+  const PlanCoverage cov = compute_coverage(read_plan(dir / "plan.json"));
+  const CellFrames cf = cell_frames(cov);
+  ASSERT_EQ(cf.capture_frame.size(), cov.plan.selected.size());
+  ASSERT_EQ(cf.world_T_link.size(), cf.frames.size());
+  EXPECT_GT(cf.frames.size(), 2 * cf.capture_frame.size());
+  EXPECT_EQ(cf.link_meshes.size(), cf.world_T_link.front().size());
+  EXPECT_GT(cf.link_meshes[cf.scanner_link].num_triangles(), 0u);
+  // The viewer's own forward kinematics (URDF chain link poses, world_T_base, the hand-eye
+  // transform) puts the scanner where the plan's view is, relative to the part, at every capture.
+  for (std::size_t k = 0; k < cf.capture_frame.size(); ++k) {
+    const std::size_t f = cf.capture_frame[k];
+    const Iso3 scanner = cf.world_T_link[f][cf.scanner_link] * cf.scanner_link_T_scanner;
+    const Iso3 view = cf.world_T_part[f] * cov.plan.candidates[cov.plan.selected[k]].isometry();
+    EXPECT_LT((scanner.translation() - view.translation()).norm(), 1e-5) << "view " << k + 1;
+    EXPECT_LT((scanner.linear() - view.linear()).norm(), 1e-5) << "view " << k + 1;
+  }
+  // Playback steps of at most 2 deg per axis.
+  for (std::size_t f = 1; f < cf.frames.size(); ++f)
+    for (std::size_t a = 0; a < cf.frames[f].size(); ++a)
+      EXPECT_LE(std::abs(cf.frames[f][a] - cf.frames[f - 1][a]), 2 * std::numbers::pi / 180 + 1e-9)
+          << "frame " << f << " axis " << a;
+  fs::remove_all(dir);
+}
