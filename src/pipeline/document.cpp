@@ -198,6 +198,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   tour["leg_seconds"] = cp.tour.tour.leg_costs;
   tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
   return json{{"name", cell.name},
+              {"source", cell.source.string()},
               {"controller", io::to_string(cell.controller)},
               {"axes", cell.axis_names()},
               {"home", cell.home},
@@ -257,6 +258,16 @@ std::string plan_document(const Part& part, const PartPlan& plan,
                   {"mesh_stats", mesh_stats_json(part.mesh_stats())},
                   {"points", part.points().size()},
                   {"sampling_seconds", part.sampling().seconds}};
+  // How the part was prepared, so a reader (sightline view / render) can prepare it again.
+  const PartSettings& ps = part.settings();
+  doc["input"]["settings"] = {{"units", ps.units == InputUnits::kMetre ? "m" : "mm"},
+                              {"fit_m", ps.fit_length},
+                              {"orient", ps.orient},
+                              {"sensor", ps.sensor},
+                              {"delta_max_m", ps.delta_max},
+                              {"theta_max_rad", ps.theta_max},
+                              {"oversampling", ps.oversampling},
+                              {"seed", ps.seed}};
   doc["sensor"] = {{"name", part.scanner().name}, {"delta_min_m", part.scanner().delta_min}};
   doc.update(views_json(plan));
   if (plan.cell && plan.cell_plan) {
