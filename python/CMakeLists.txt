@@ -1,7 +1,7 @@
 # The Python module: _sightline (pybind11) placed beside the pure-Python package sightline, so
 # build/<type>/python/ is importable: PYTHONPATH=build/release/python /usr/bin/python3.
 pybind11_add_module(_sightline MODULE src/module.cpp)
-target_link_libraries(_sightline PRIVATE sightline_pipeline sightline_warnings)
+target_link_libraries(_sightline PRIVATE sightline_pipeline sightline_viewer sightline_warnings)
 target_compile_definitions(_sightline PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
 # pybind11 links with -flto; let gcc pick the LTRANS job count (no "serial compilation" warning).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -40,7 +40,9 @@ __all__ = [
     "plan",
     "prepare",
     "read_mesh",
+    "render",
     "simulate",
+    "view",
 ]
 __version__ = _sightline.__version__
 
@@ -181,6 +183,24 @@ def prepare(
     if name is not None:
         raise ValueError("name= is only for a Mesh; a file's name is its path")
     return _sightline._prepare_path(_path(mesh), settings, progress)
+
+
+def view(plan_json, output, progress: Progress = None) -> dict:
+    """Write the self-contained 3-D viewer (one HTML file) of a saved plan.json, as
+    `sightline view PLAN.json -o OUTPUT` does: the part is prepared again from the mesh the plan
+    names (a changed or missing mesh raises ValueError / FileNotFoundError with the CLI's message).
+    Returns the figures: coverage, never_measurable_fraction, never_measurable_area_m2."""
+    return _sightline._view(_path(plan_json), _path(output), progress)
+
+
+def render(plan_json, output, size=(1600, 1200), camera: str = "iso", threads: int = 0,
+           progress: Progress = None) -> None:
+    """Write a ray-traced PNG picture of a saved plan.json, as `sightline render` does.
+    size: (width, height) in pixels; camera: iso, front, top, bottom or view:N."""
+    width, height = size
+    _sightline._render(_path(plan_json), _path(output), _integer("--size", width),
+                       _integer("--size", height), str(camera), _integer("--threads", threads),
+                       progress)
 
 
 def simulate(part: Part, positions, quaternions, threads: int = 0, progress: Progress = None) -> SimulationResult:

@@ -100,7 +100,18 @@ class Part:
     def sampling_seconds(self) -> float: ...
     @property
     def mesh_stats(self) -> dict: ...
-    def simulate(
+    def view(plan_json: str | os.PathLike, output: str | os.PathLike,
+         progress: Progress = ...) -> dict:
+    """Write the self-contained 3-D viewer (HTML) of a saved plan.json; returns its figures."""
+    ...
+
+def render(plan_json: str | os.PathLike, output: str | os.PathLike,
+           size: tuple[int, int] = ..., camera: str = ..., threads: int = ...,
+           progress: Progress = ...) -> None:
+    """Write a ray-traced PNG picture of a saved plan.json."""
+    ...
+
+def simulate(
         self,
         positions: npt.ArrayLike,
         quaternions: npt.ArrayLike,

@@ -36,6 +36,9 @@
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/pipeline/plan.hpp"
+#include "sightline/viewer/plan_file.hpp"
+#include "sightline/viewer/render.hpp"
+#include "sightline/viewer/viewer.hpp"
 
 namespace py = pybind11;
 using namespace sightline;
@@ -856,4 +859,42 @@ PYBIND11_MODULE(_sightline, m) {
 
   m.def("_plan", &plan, py::arg("part"), py::arg("settings"), py::arg("progress"),
         py::arg("output"));
+
+  // The viewer and the picture of a saved plan (the library's viewer stage, as `sightline view`
+  // and `sightline render` run it). Each returns a dict of figures.
+  m.def(
+      "_view",
+      [](const std::string& plan_json, const std::string& output, const py::object& progress) {
+        const auto figures = run_blocking(progress, [&](const RunControl& control) {
+          const viewer::PlanFile plan = viewer::read_plan(plan_json);
+          const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
+          viewer::write_viewer(output, cov);
+          return std::array<double, 3>{cov.coverage, cov.never_fraction, cov.never_area};
+        });
+        py::dict d;
+        d["coverage"] = figures[0];
+        d["never_measurable_fraction"] = figures[1];
+        d["never_measurable_area_m2"] = figures[2];
+        return d;
+      },
+      py::arg("plan_json"), py::arg("output"), py::arg("progress"));
+  m.def(
+      "_render",
+      [](const std::string& plan_json, const std::string& output, int width, int height,
+         const std::string& camera, int threads, const py::object& progress) {
+        viewer::RenderOptions ro;
+        ro.width = width;
+        ro.height = height;
+        ro.camera = camera;
+        ro.threads = threads;
+        if (auto why = ro.validate(); !why.empty()) throw Error(why);
+        run_blocking(progress, [&](const RunControl& control) {
+          const viewer::PlanFile plan = viewer::read_plan(plan_json);
+          const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
+          viewer::write_png(output, viewer::render_plan(cov, ro));
+          return 0;
+        });
+      },
+      py::arg("plan_json"), py::arg("output"), py::arg("width"), py::arg("height"),
+      py::arg("camera"), py::arg("threads"), py::arg("progress"));
 }
