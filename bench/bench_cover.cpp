@@ -45,7 +45,8 @@ VisibilityMatrix read_matrix(const fs::path& path) {
   std::vector<std::uint64_t> ptr(head[1] + 1);
   in.read(reinterpret_cast<char*>(ptr.data()), std::streamsize(ptr.size() * sizeof(std::uint64_t)));
   std::vector<std::uint32_t> rows(ptr.back());
-  in.read(reinterpret_cast<char*>(rows.data()), std::streamsize(rows.size() * sizeof(std::uint32_t)));
+  in.read(reinterpret_cast<char*>(rows.data()),
+          std::streamsize(rows.size() * sizeof(std::uint32_t)));
   if (!in) {
     std::fprintf(stderr, "bench_cover: %s: truncated matrix\n", path.string().c_str());
     std::exit(1);
@@ -64,7 +65,8 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_cover MODELS_OR_MATRICES_DIR [exact_seconds=600] [dump_dir]\n");
+    std::fprintf(stderr,
+                 "usage: bench_cover MODELS_OR_MATRICES_DIR [exact_seconds=600] [dump_dir]\n");
     return 2;
   }
   const fs::path dir = argv[1];

@@ -9,10 +9,10 @@
 //    60 s; pass those as arguments for the full protocol). With default_seeds > 1 the default
 //    VNS also runs with seeds 2..default_seeds: the spread of its gap over seeds. Prints JSON.
 #include <algorithm>
-#include <limits>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <vector>
 

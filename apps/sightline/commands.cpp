@@ -45,13 +45,7 @@ class Progress {
 
 // An output file's folder must exist before any work starts.
 void check_output_folder(const std::string& output) {
-  namespace fs = std::filesystem;
-  const fs::path out(output);
-  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw Error(with_file(output, "the output folder " + dir.string() + " does not exist"));
-  if (fs::is_directory(out, ec)) throw Error(with_file(output, "is a folder, not a file"));
+  io::check_output_path(output);
 }
 
 void print_json(const json& j) {
@@ -73,7 +67,6 @@ PartSettings part_settings_of(const CommonOptions& c) {
   if (auto why = s.validate(); !why.empty()) throw Error(why);
   return s;
 }
-
 
 int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
   const auto t0 = Clock::now();
@@ -107,8 +100,8 @@ int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
   return 0;
 }
 
-int run_sample(const CommonOptions& common, const std::string& mesh_path,
-               const std::string& output, const CancelToken* cancel) {
+int run_sample(const CommonOptions& common, const std::string& mesh_path, const std::string& output,
+               const CancelToken* cancel) {
   Progress progress(common.quiet);
   const PartSettings settings = part_settings_of(common);
   check_output_folder(output);
@@ -206,8 +199,8 @@ PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions
   return s;
 }
 
-int run_plan(const CommonOptions& common, const std::string& mesh_path,
-             const PlanCommandOptions& p, const CancelToken* cancel) {
+int run_plan(const CommonOptions& common, const std::string& mesh_path, const PlanCommandOptions& p,
+             const CancelToken* cancel) {
   Progress progress(common.quiet);
   // Every option is checked before any work: settings, sensor, output folder.
   const PlanSettings settings = plan_settings(common, p);
@@ -239,12 +232,12 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path,
         mesh_path, part.points().size(), vp.candidates.views.size(), vp.evaluation.c2,
         vp.evaluation.c4, vp.evaluation.c6, vp.evaluation.auc, vp.timings.total);
     if (plan.selection) {
-      std::cout << fmt::format("selected {} views covering {:.2f} % ({}), tour {:.1f} s\n",
-                               plan.selection->cover.views.size(),
-                               100 * plan.selection->cover.coverage,
-                               plan.selection->cover.optimal() ? "proved optimal"
-                                                               : to_string(plan.selection->cover.stop),
-                               plan.selection->tour.tour.cost);
+      std::cout << fmt::format(
+          "selected {} views covering {:.2f} % ({}), tour {:.1f} s\n",
+          plan.selection->cover.views.size(), 100 * plan.selection->cover.coverage,
+          plan.selection->cover.optimal() ? "proved optimal"
+                                          : to_string(plan.selection->cover.stop),
+          plan.selection->tour.tour.cost);
     } else if (plan.cell_plan) {
       std::cout << fmt::format("cell {}: {} views covering {:.2f} %, cycle time {:.1f} s\n",
                                plan.cell->name, plan.cell_plan->ordered_views.size(),

@@ -44,8 +44,8 @@ struct PlanCommandOptions {
   std::string refine_shift = "80mm";  ///< refinement shifts along the image axes
   std::string refine_tilt = "15deg";  ///< refinement tilts about the image axes
   int evaluation_views = 20;
-  double coverage = 0.9;  ///< eta_vis of the set cover; 0 = no selection (evaluation only)
-  std::string scp_time = "10s";   ///< safety cap of the set cover
+  double coverage = 0.9;         ///< eta_vis of the set cover; 0 = no selection (evaluation only)
+  std::string scp_time = "10s";  ///< safety cap of the set cover
   std::size_t scp_rounds = SetCoverOptions{}.max_no_improve;
   std::uint64_t bound_nodes = SetCoverOptions{}.bound_nodes;
   std::string tour_time = "10s";  ///< safety cap of the tour search
@@ -57,7 +57,7 @@ struct PlanCommandOptions {
   std::string cell;  ///< "" = no robot cell; else a bundled name or a cell YAML file
   std::string capture_time = "1s";
   std::string path_time = "5s";
-  std::string output;  ///< plan.json path ("" = none)
+  std::string output;   ///< plan.json path ("" = none)
   bool render = false;  ///< --render: also write <plan>.png beside the plan (docs/viewer.md)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan,
@@ -82,13 +82,12 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
 int run_example(const std::string& shape, const std::string& output);
 
 struct ViewCommandOptions {
-  std::string plan;    ///< plan.json
-  std::string output;  ///< plan.html / plan.png
+  std::string plan;                ///< plan.json
+  std::string output;              ///< plan.html / plan.png
   std::string size = "1600x1200";  ///< render only
   std::string camera = "iso";      ///< render only: iso | front | top | view:N
 };
 int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
-int run_render(const CommonOptions& common, const ViewCommandOptions& v,
-               const CancelToken* cancel);
+int run_render(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
 
 }  // namespace sightline::cli

@@ -4,9 +4,9 @@
 
 #include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "commands.hpp"
@@ -146,9 +146,10 @@ int main(int argc, char** argv) {
       ->add_option("--coverage", plan.coverage,
                    "Coverage target of the set cover, eta_vis (0 = skip selection and tour)")
       ->check(CLI::Range(0.0, 1.0));
-  plan_cmd->add_option("--scp-rounds", plan.scp_rounds,
-                       "Set cover: VNS rounds without improvement per instance (l_max; the stop "
-                       "rule, besides a proved optimum)")
+  plan_cmd
+      ->add_option("--scp-rounds", plan.scp_rounds,
+                   "Set cover: VNS rounds without improvement per instance (l_max; the stop "
+                   "rule, besides a proved optimum)")
       ->check(kPositive);
   plan_cmd->add_option("--bound-nodes", plan.bound_nodes,
                        "Set cover: branch-and-bound nodes per decision for the lower bound (0 = "
@@ -156,8 +157,9 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--scp-time", plan.scp_time,
                        "Set cover: wall-clock safety cap (t_scp); if it binds, the plan depends "
                        "on the machine (plan.json says so)");
-  plan_cmd->add_option("--tour-rounds", plan.tour_rounds,
-                       "Tour: VNS rounds without improvement per instance (the stop rule)")
+  plan_cmd
+      ->add_option("--tour-rounds", plan.tour_rounds,
+                   "Tour: VNS rounds without improvement per instance (the stop rule)")
       ->check(kPositive);
   plan_cmd->add_option("--tour-time", plan.tour_time,
                        "Tour: wall-clock safety cap (t_rtsp); if it binds, the plan depends on "
@@ -174,8 +176,9 @@ int main(int argc, char** argv) {
       "Robot cell: abb-dual, single-turntable, kuka-turntable, fanuc-fixed or a cell YAML "
       "(docs/cell.md)");
   plan_cmd->add_option("--capture-time", plan.capture_time, "Time per capture in the cycle time");
-  plan_cmd->add_option("--path-iterations", plan.path_iterations,
-                       "RRT-Connect iterations per path leg (the stop rule)")
+  plan_cmd
+      ->add_option("--path-iterations", plan.path_iterations,
+                   "RRT-Connect iterations per path leg (the stop rule)")
       ->check(kPositive);
   plan_cmd->add_option("--path-time", plan.path_time,
                        "Wall-clock safety cap of each RRT-Connect leg; if it binds, the plan "
@@ -209,8 +212,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--only", bench.only_models, "Model file names to keep (default: all)")
       ->delimiter(',');
   bench_cmd->add_option("--methods", bench.methods, "Methods, comma separated")->delimiter(',');
-  bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")
-      ->check(kPositive);
+  bench_cmd->add_option("--runs", bench.runs, "Seeds per model and method")->check(kPositive);
   bench_cmd->add_option("--out", bench.out_dir, "Output folder (JSON, Markdown, PNG)")->required();
   bench_cmd->add_option("--refine", bench.plan.refine_steps, "Refined greedy views (sparse)");
   bench_cmd->add_option("--climb", bench.plan.climb_rounds,

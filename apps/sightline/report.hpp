@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-
 namespace sightline::cli {
 
 /// One benchmark cell: a model x method, averaged over runs.

@@ -32,6 +32,7 @@
 #include "sightline/core/cancel.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
+#include "sightline/io/atomic_file.hpp"
 #include "sightline/io/robot_programs.hpp"
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
@@ -317,17 +318,13 @@ py::dict part_defaults() {
   return d;
 }
 
-/// The output file's folder must exist before any work starts (as the CLI checks).
+/// The output file's folder must exist before any work starts (the library's check, as the CLI's).
 void check_output_folder(const std::string& output) {
-  namespace fs = std::filesystem;
-  const fs::path out(output);
-  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw py::value_error(
-        with_file(output, "the output folder " + dir.string() + " does not exist"));
-  if (fs::is_directory(out, ec))
-    throw py::value_error(with_file(output, "is a folder, not a file"));
+  try {
+    io::check_output_path(output);
+  } catch (const Error& e) {
+    throw py::value_error(e.what());
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

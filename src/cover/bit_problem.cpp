@@ -95,5 +95,4 @@ BitProblem reduce(const VisibilityMatrix& a, std::size_t required, std::size_t& 
   return p;
 }
 
-
 }  // namespace sightline::detail

@@ -11,7 +11,8 @@
 namespace sightline::detail {
 
 struct BranchAndBoundOptions {
-  double time_limit = 0;  // seconds; 0 = none (a cap: hitting it makes the result machine-dependent)
+  double time_limit =
+      0;  // seconds; 0 = none (a cap: hitting it makes the result machine-dependent)
   // Search nodes per decision ("can p views reach the target?"), split evenly over its root
   // branches, each branch counting its own nodes, so that exhausting it is deterministic; 0 = none.
   std::uint64_t node_limit = 0;

@@ -41,4 +41,13 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
   write_file_atomically(path, [&](std::ostream& out) { out << content; });
 }
 
+void check_output_path(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw Error(with_file(path.string(), "the output folder " + dir.string() + " does not exist"));
+  if (fs::is_directory(path, ec)) throw Error(with_file(path.string(), "is a folder, not a file"));
+}
+
 }  // namespace sightline::io

@@ -21,12 +21,10 @@ void write_points_ply(const std::filesystem::path& path, std::span<const Vec3> p
             << "property float x\nproperty float y\nproperty float z\n"
             << "property float nx\nproperty float ny\nproperty float nz\nend_header\n";
         for (std::size_t i = 0; i < positions.size(); ++i) {
-          const float v[6] = {static_cast<float>(positions[i].x()),
-                              static_cast<float>(positions[i].y()),
-                              static_cast<float>(positions[i].z()),
-                              static_cast<float>(normals[i].x()),
-                              static_cast<float>(normals[i].y()),
-                              static_cast<float>(normals[i].z())};
+          const float v[6] = {
+              static_cast<float>(positions[i].x()), static_cast<float>(positions[i].y()),
+              static_cast<float>(positions[i].z()), static_cast<float>(normals[i].x()),
+              static_cast<float>(normals[i].y()),   static_cast<float>(normals[i].z())};
           out.write(reinterpret_cast<const char*>(v), sizeof v);  // x86-64: little endian
         }
       },

@@ -41,8 +41,8 @@ std::vector<Pose> read_views_json(const std::filesystem::path& path) {
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(with_file(file, std::string("not valid JSON (") + e.what() + ")"));
   } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range.406 for 1e999
-    throw Error(with_file(file, std::string("not usable JSON: a number out of range or similar (") +
-                                    e.what() + ")"));
+    throw Error(with_file(
+        file, std::string("not usable JSON: a number out of range or similar (") + e.what() + ")"));
   }
   if (!doc.is_object() || !doc.contains("views") || !doc["views"].is_array()) {
     throw Error(with_file(file, "expected an object with a \"views\" array"));

@@ -60,8 +60,7 @@ class SeededRRTConnect : public og::RRTConnect {
 
 class SeededSimplifier : public og::PathSimplifier {
  public:
-  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint64_t seed)
-      : og::PathSimplifier(si) {
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::PathSimplifier(si) {
     rng_.setLocalSeed(local_seed(seed));
   }
 };
@@ -160,10 +159,13 @@ JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity
     result.planning_seconds = seconds_since(t0);
     return result;
   };
-  if (!space.contains(start)) return fail(PathStatus::kStartOutOfLimits, "the start is outside the joint limits");
-  if (!space.contains(goal)) return fail(PathStatus::kGoalOutOfLimits, "the goal is outside the joint limits");
+  if (!space.contains(start))
+    return fail(PathStatus::kStartOutOfLimits, "the start is outside the joint limits");
+  if (!space.contains(goal))
+    return fail(PathStatus::kGoalOutOfLimits, "the goal is outside the joint limits");
   ++result.states_checked;
-  if (!validity(start)) return fail(PathStatus::kStartInvalid, "the start is in collision (invalid)");
+  if (!validity(start))
+    return fail(PathStatus::kStartInvalid, "the start is in collision (invalid)");
   ++result.states_checked;
   if (!validity(goal)) return fail(PathStatus::kGoalInvalid, "the goal is in collision (invalid)");
 

@@ -46,20 +46,13 @@ json evaluation_json(const CoverageEvaluation& e) {
 }
 
 json cover_json(const SetCoverResult& c) {
-  return json{{"count", c.views.size()},
-              {"coverage", c.coverage},
-              {"stop", to_string(c.stop)},
-              {"optimal", c.optimal()},
-              {"lower_bound", c.lower_bound},
-              {"bound", to_string(c.bound)},
-              {"bound_nodes", c.bound_nodes},
-              {"bound_exhausted", c.bound_exhausted},
-              {"greedy_count", c.greedy_views},
-              {"vns_ran", c.vns_ran},
-              {"iterations", c.iterations},
-              {"total_iterations", c.total_iterations},
-              {"polish_swaps", c.polish_swaps},
-              {"time_capped", c.time_capped},
+  return json{{"count", c.views.size()},        {"coverage", c.coverage},
+              {"stop", to_string(c.stop)},      {"optimal", c.optimal()},
+              {"lower_bound", c.lower_bound},   {"bound", to_string(c.bound)},
+              {"bound_nodes", c.bound_nodes},   {"bound_exhausted", c.bound_exhausted},
+              {"greedy_count", c.greedy_views}, {"vns_ran", c.vns_ran},
+              {"iterations", c.iterations},     {"total_iterations", c.total_iterations},
+              {"polish_swaps", c.polish_swaps}, {"time_capped", c.time_capped},
               {"search_seconds", c.seconds}};
 }
 
@@ -106,9 +99,12 @@ json views_json(const PartPlan& plan) {
                 {"union_coverage", a.total_coverage()}};
   if (o.method == ViewMethod::kSparse) {
     const auto& s = vp.sparse_stats;
-    stats["sparse"] = {{"sparse_points", s.sparse_points},   {"axes_sampled", s.axes_sampled},
-                       {"axes_kept", s.axes_kept},           {"position_bins", s.position_bins},
-                       {"centroids", s.centroids},           {"binned_nnz", s.binned_nnz},
+    stats["sparse"] = {{"sparse_points", s.sparse_points},
+                       {"axes_sampled", s.axes_sampled},
+                       {"axes_kept", s.axes_kept},
+                       {"position_bins", s.position_bins},
+                       {"centroids", s.centroids},
+                       {"binned_nnz", s.binned_nnz},
                        {"extrapolated_nnz", s.extrapolated_nnz}};
     const auto& it = vp.sampling_stats;
     stats["selection"] = {
@@ -197,30 +193,31 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   tour["seconds"] = cp.tour.tour.cost;
   tour["leg_seconds"] = cp.tour.tour.leg_costs;
   tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
-  return json{{"name", cell.name},
-              {"source", cell.source.string()},
-              {"controller", io::to_string(cell.controller)},
-              {"axes", cell.axis_names()},
-              {"home", cell.home},
-              {"candidates", cp.candidates},
-              {"reachable", cp.reachable},
-              {"unreachable", cp.candidates - cp.reachable},
-              {"coverage_all_candidates", cp.coverage_all},
-              {"coverage_reachable", cp.coverage_reachable},
-              {"selected", std::move(selected)},
-              {"tour", std::move(tour)},
-              {"paths",
-               {{"legs", std::move(legs)}, {"failed", cp.failed_legs}, {"time_capped", paths_capped}}},
-              {"cycle_time",
-               {{"motion_seconds", cp.cycle.motion_seconds},
-                {"capture_seconds", cp.cycle.capture_seconds},
-                {"total_seconds", cp.cycle.total_seconds}}},
-              {"programs", files},
-              {"timings",
-               {{"reachability", cp.reach_seconds},
-                {"cover", cp.cover_seconds},
-                {"tour", cp.tour_seconds},
-                {"paths", cp.path_seconds}}}};
+  return json{
+      {"name", cell.name},
+      {"source", cell.source.string()},
+      {"controller", io::to_string(cell.controller)},
+      {"axes", cell.axis_names()},
+      {"home", cell.home},
+      {"candidates", cp.candidates},
+      {"reachable", cp.reachable},
+      {"unreachable", cp.candidates - cp.reachable},
+      {"coverage_all_candidates", cp.coverage_all},
+      {"coverage_reachable", cp.coverage_reachable},
+      {"selected", std::move(selected)},
+      {"tour", std::move(tour)},
+      {"paths",
+       {{"legs", std::move(legs)}, {"failed", cp.failed_legs}, {"time_capped", paths_capped}}},
+      {"cycle_time",
+       {{"motion_seconds", cp.cycle.motion_seconds},
+        {"capture_seconds", cp.cycle.capture_seconds},
+        {"total_seconds", cp.cycle.total_seconds}}},
+      {"programs", files},
+      {"timings",
+       {{"reachability", cp.reach_seconds},
+        {"cover", cp.cover_seconds},
+        {"tour", cp.tour_seconds},
+        {"paths", cp.path_seconds}}}};
 }
 
 // Whether a safety cap stopped a search: then the plan depends on machine speed and load.
@@ -289,10 +286,8 @@ std::string mesh_statistics_document(const MeshStatistics& stats) {
 std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,
                                     const PartPlan& plan) {
   namespace fs = std::filesystem;
+  io::check_output_path(plan_json);
   const fs::path dir = plan_json.has_parent_path() ? plan_json.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw Error(with_file(plan_json.string(), "the folder " + dir.string() + " does not exist"));
   std::vector<std::string> files;
   if (plan.cell && plan.cell_plan && plan.cell_plan->failed_legs == 0) {
     // The cell's controller family (RAPID, KRL or TP) with its capture trigger; ROS exports.

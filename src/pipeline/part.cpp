@@ -11,8 +11,12 @@ namespace sightline {
 
 namespace {
 
-std::string mm(double metres) { return fmt::format("{:.4g} mm", metres * 1e3); }
-std::string deg(double radians) { return fmt::format("{:.4g} deg", rad2deg(radians)); }
+std::string mm(double metres) {
+  return fmt::format("{:.4g} mm", metres * 1e3);
+}
+std::string deg(double radians) {
+  return fmt::format("{:.4g} deg", rad2deg(radians));
+}
 
 }  // namespace
 
@@ -29,6 +33,7 @@ std::string PartSettings::validate() const {
   if (!std::isfinite(oversampling) || !(oversampling >= 1))
     return fmt::format("oversampling must be >= 1, got {:.4g}", oversampling);
   if (threads < 0) return "--threads must be >= 0 (0 = all cores)";
+  if (max_points == 0) return "max_points must be >= 1";
   return {};
 }
 
@@ -83,6 +88,14 @@ Part Part::finish(std::unique_ptr<Part::Impl> impl, const RunControl& control) {
   const MeshStatistics& st = impl->loaded.stats;
   control.say(fmt::format("loaded {} ({} triangles, area {:.6g} mm^2)", impl->name,
                           impl->loaded.mesh.num_triangles(), st.area * 1e6));
+  const double wanted = st.area / (s.delta_max * s.delta_max);
+  if (!(wanted <= static_cast<double>(s.max_points))) {
+    throw Error(with_file(
+        impl->name,
+        fmt::format("{:.3g} surface points at --delta {} over {:.6g} mm^2 exceed the limit of {} "
+                    "(check --units and --fit, or use a coarser --delta)",
+                    wanted, mm(s.delta_max), st.area * 1e6, s.max_points)));
+  }
   SamplingOptions so;
   so.delta_max = s.delta_max;
   so.oversampling = s.oversampling;
@@ -147,15 +160,33 @@ Part Part::from_mesh(const TriangleMesh& mesh, const PartSettings& settings,
   });
 }
 
-const std::string& Part::name() const { return impl_->name; }
-const TriangleMesh& Part::mesh() const { return impl_->loaded.mesh; }
-const MeshStatistics& Part::mesh_stats() const { return impl_->loaded.stats; }
-const SurfacePoints& Part::points() const { return impl_->scene->points(); }
-const SamplingResult& Part::sampling() const { return impl_->sampling; }
-const ScannerModel& Part::scanner() const { return impl_->scanner; }
-const MeasurementSpec& Part::spec() const { return impl_->spec; }
-const SimulationScene& Part::scene() const { return *impl_->scene; }
-const PartSettings& Part::settings() const { return impl_->settings; }
+const std::string& Part::name() const {
+  return impl_->name;
+}
+const TriangleMesh& Part::mesh() const {
+  return impl_->loaded.mesh;
+}
+const MeshStatistics& Part::mesh_stats() const {
+  return impl_->loaded.stats;
+}
+const SurfacePoints& Part::points() const {
+  return impl_->scene->points();
+}
+const SamplingResult& Part::sampling() const {
+  return impl_->sampling;
+}
+const ScannerModel& Part::scanner() const {
+  return impl_->scanner;
+}
+const MeasurementSpec& Part::spec() const {
+  return impl_->spec;
+}
+const SimulationScene& Part::scene() const {
+  return *impl_->scene;
+}
+const PartSettings& Part::settings() const {
+  return impl_->settings;
+}
 
 SimulationResult Part::simulate(std::span<const Pose> views, int threads) const {
   SimulationOptions so;

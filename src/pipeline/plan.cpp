@@ -12,11 +12,19 @@ namespace sightline {
 
 namespace {
 
-std::string mm(double metres) { return fmt::format("{:.4g} mm", metres * 1e3); }
-std::string deg(double radians) { return fmt::format("{:.4g} deg", rad2deg(radians)); }
-std::string sec(double s) { return fmt::format("{:.4g} s", s); }
+std::string mm(double metres) {
+  return fmt::format("{:.4g} mm", metres * 1e3);
+}
+std::string deg(double radians) {
+  return fmt::format("{:.4g} deg", rad2deg(radians));
+}
+std::string sec(double s) {
+  return fmt::format("{:.4g} s", s);
+}
 
-bool finite_at_least(double v, double low) { return std::isfinite(v) && v >= low; }
+bool finite_at_least(double v, double low) {
+  return std::isfinite(v) && v >= low;
+}
 
 }  // namespace
 
@@ -196,10 +204,10 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
     throw Error(with_file(part.name(), e.what()));  // "no plan: ..." names the part
   }
   const ViewPlan& vp = out.views;
-  control.say(fmt::format(
-      "{} views simulated; greedy C2 {:.3f} C4 {:.3f} C6 {:.3f} AUC {:.3f} ({:.3f} s)",
-      vp.candidates.views.size(), vp.evaluation.c2, vp.evaluation.c4, vp.evaluation.c6,
-      vp.evaluation.auc, vp.timings.total));
+  control.say(
+      fmt::format("{} views simulated; greedy C2 {:.3f} C4 {:.3f} C6 {:.3f} AUC {:.3f} ({:.3f} s)",
+                  vp.candidates.views.size(), vp.evaluation.c2, vp.evaluation.c4, vp.evaluation.c6,
+                  vp.evaluation.auc, vp.timings.total));
 
   if (out.cell) {
     const CollisionWorld world(*out.cell);
@@ -226,9 +234,8 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
         "without the cell); {} views selected ({}); tour {:.1f} s (nearest neighbour {:.1f} s); "
         "{} of {} path legs failed; cycle time {:.1f} s",
         out.cell->name, cp.reachable, cp.candidates, 100 * cp.coverage_reachable,
-        100 * cp.coverage_all, cp.ordered_views.size(), to_string(cp.cover.stop),
-        cp.tour.tour.cost, cp.nearest_neighbour.cost, cp.failed_legs, cp.legs.size(),
-        cp.cycle.total_seconds));
+        100 * cp.coverage_all, cp.ordered_views.size(), to_string(cp.cover.stop), cp.tour.tour.cost,
+        cp.nearest_neighbour.cost, cp.failed_legs, cp.legs.size(), cp.cycle.total_seconds));
   } else if (settings.coverage > 0) {
     ViewSelectionOptions so;
     so.cover = cover_options(settings);

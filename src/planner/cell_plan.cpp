@@ -80,8 +80,7 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     }
     problem.targets.push_back(std::move(cluster));
   }
-  const TourOptions to =
-      child_options(options.tour, options.seed, options.threads, options.cancel);
+  const TourOptions to = child_options(options.tour, options.seed, options.threads, options.cancel);
   plan.tour = vns_tour(problem, to);
   plan.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t t : plan.tour.tour.order) {

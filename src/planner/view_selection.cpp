@@ -57,8 +57,7 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
     const Pose& v = candidates.views[j];
     problem.targets.push_back({pose_vector(v.position, v.orientation)});
   }
-  const TourOptions to =
-      child_options(options.tour, options.seed, options.threads, options.cancel);
+  const TourOptions to = child_options(options.tour, options.seed, options.threads, options.cancel);
   out.tour = vns_tour(problem, to);
   out.nearest_neighbour = nearest_neighbour_tour(problem);
   for (std::size_t i : out.tour.tour.order) out.ordered.push_back(out.cover.views[i]);

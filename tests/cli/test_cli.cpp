@@ -6,8 +6,8 @@
 
 #include <chrono>
 #include <csignal>
-#include <thread>
 #include <optional>
+#include <thread>
 
 #include <algorithm>
 #include <array>
@@ -165,7 +165,8 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   // An impossible spec: finer than the sensor resolves: error, no file.
   const CliRun bad = run("plan " + p("cup.ply") + " --delta 0.01mm -o " + p("none.json"));
   EXPECT_NE(bad.code, 0);
-  EXPECT_NE(bad.err.find("--delta 0.01 mm is finer than the 0.08 mm"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--delta 0.01 mm is finer than the 0.08 mm"), std::string::npos)
+      << bad.err;
   EXPECT_FALSE(fs::exists(p("none.json")));
   // A part smaller than delta_max (the cup fitted to 0.5 mm, 1 mm spacing): no surface to
   // measure at that spacing; one line naming the file and the reason, no file.
@@ -290,8 +291,8 @@ TEST_F(Cli, SameSeedSamePlanForAnyThreadCountAndLoad) {
       const std::string threads = variant == 0 ? "1" : "2";
       std::optional<CpuLoad> load;
       if (variant == 2) load.emplace(2);
-      const CliRun r = run("plan " + p(cases[c].mesh) + " " + cases[c].extra + " --seed 7 --threads " +
-                           threads + " -o " + out + " -q");
+      const CliRun r = run("plan " + p(cases[c].mesh) + " " + cases[c].extra +
+                           " --seed 7 --threads " + threads + " -o " + out + " -q");
       if (variant == 2) ASSERT_EQ(load->running(), 2u);
       load.reset();
       ASSERT_EQ(r.code, 0) << r.err;
@@ -369,8 +370,8 @@ TEST_F(Cli, InterruptStopsAPlanAndWritesNothing) {
     std::freopen(err.c_str(), "w", stderr);
     std::freopen("/dev/null", "w", stdout);
     const std::string mesh = p("big.ply"), out = p("big_plan.json");
-    ::execl(SIGHTLINE_CLI, SIGHTLINE_CLI, "plan", mesh.c_str(), "--delta", "1mm", "-o",
-            out.c_str(), static_cast<char*>(nullptr));
+    ::execl(SIGHTLINE_CLI, SIGHTLINE_CLI, "plan", mesh.c_str(), "--delta", "1mm", "-o", out.c_str(),
+            static_cast<char*>(nullptr));
     std::_Exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -379,7 +380,8 @@ TEST_F(Cli, InterruptStopsAPlanAndWritesNothing) {
   const auto sent = std::chrono::steady_clock::now();
   ::kill(pid, SIGINT);
   ::waitpid(pid, &status, 0);
-  const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  const double after =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_LT(after, 3.0);  // target 1 s; generous on a loaded machine

@@ -281,12 +281,11 @@ TEST(SetCover, DefaultsProveTheOptimumOnSmallInstances) {
 // against columns of 8, 4 and 2 points across both rows, which the greedy takes (3 views).
 TEST(SetCover, GreedyTrapStillSolvedToTheOptimum) {
   const std::size_t m = 14;
-  std::vector<std::vector<std::uint32_t>> cols = {
-      {0, 1, 2, 3, 4, 5, 6},          // top row
-      {7, 8, 9, 10, 11, 12, 13},      // bottom row
-      {0, 1, 2, 3, 7, 8, 9, 10},      // 8 across
-      {4, 5, 11, 12},                 // 4 across
-      {6, 13}};                       // 2 across
+  std::vector<std::vector<std::uint32_t>> cols = {{0, 1, 2, 3, 4, 5, 6},      // top row
+                                                  {7, 8, 9, 10, 11, 12, 13},  // bottom row
+                                                  {0, 1, 2, 3, 7, 8, 9, 10},  // 8 across
+                                                  {4, 5, 11, 12},             // 4 across
+                                                  {6, 13}};                   // 2 across
   std::vector<std::uint8_t> dense(m * cols.size(), 0);
   for (std::size_t j = 0; j < cols.size(); ++j)
     for (std::uint32_t r : cols[j]) dense[j * m + r] = 1;

@@ -63,7 +63,8 @@ TEST(Part, MatchesTheStagesComposedByHand) {
   EXPECT_EQ(from_file.points().positions, part.points().positions);
   EXPECT_EQ(from_file.name(), (dir / "cup.ply").string());
   // Simulation through the part equals the stage.
-  const std::vector<Pose> views{Pose(Vec3(0, 0, 0.45), Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX())))};
+  const std::vector<Pose> views{
+      Pose(Vec3(0, 0, 0.45), Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX())))};
   SimulationOptions sim;
   sim.spec = part.spec();
   const SimulationResult expected = simulate_views(part.scene(), part.scanner(), views, sim);
@@ -85,13 +86,25 @@ TEST(Part, BadInputNamesTheFileOrTheSetting) {
     (void)Part::load("/nonexistent/part.ply", s);
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--delta 0.01 mm is finer"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--delta 0.01 mm is finer"), std::string::npos)
+        << e.what();
   }
   try {
     (void)Part::load("/nonexistent/part.ply", coarse());
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/part.ply: no such file");
+  }
+  // A part far too large for its delta (here a 4.8 m cup at 3 mm: 1.9e7 points) is refused up
+  // front with the likely causes, before any sampling.
+  try {
+    (void)Part::from_mesh(cup_mm(40.0), coarse(), "huge cup");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("huge cup: ", 0), 0u) << what;
+    EXPECT_NE(what.find("exceed the limit of 5000000"), std::string::npos) << what;
+    EXPECT_NE(what.find("--units"), std::string::npos) << what;
   }
   s = coarse();
   s.sensor = "no-such-sensor";
@@ -173,9 +186,9 @@ TEST(PlanDocument, HasTheDocumentedSchema) {
   s.refine_steps = 3;
   const PartPlan plan = plan_part(part, s);
   const auto j = nlohmann::json::parse(plan_document(part, plan));
-  for (const char* key : {"format", "input", "sensor", "parameters", "viewpoints", "greedy",
-                          "evaluation", "statistics", "timings", "selected", "tour",
-                          "reproducible"})
+  for (const char* key :
+       {"format", "input", "sensor", "parameters", "viewpoints", "greedy", "evaluation",
+        "statistics", "timings", "selected", "tour", "reproducible"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["format"], "sightline-plan");
   EXPECT_EQ(j["input"]["mesh"], "cup");

@@ -476,7 +476,8 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
             EXPECT_FALSE(b.index.has_value());
             EXPECT_EQ(b.visible, 0u);
           } else {
-            EXPECT_EQ(b.index, std::optional<std::size_t>(arg)) << "threshold " << threshold << " threads " << threads;
+            EXPECT_EQ(b.index, std::optional<std::size_t>(arg))
+                << "threshold " << threshold << " threads " << threads;
             EXPECT_EQ(b.visible, top);
           }
           EXPECT_LE(b.views_cast, views.size());

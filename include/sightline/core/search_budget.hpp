@@ -73,7 +73,6 @@ class RoundBudget {
     no_improve_ = improved ? 0 : no_improve_ + 1;
   }
   [[nodiscard]] std::size_t rounds() const { return rounds_; }
-  [[nodiscard]] std::size_t rounds_without_improvement() const { return no_improve_; }
 
  private:
   std::size_t max_no_improve_, max_iterations_;

@@ -68,7 +68,7 @@ struct SetCoverOptions {
   /// non-improving rounds per instance (0 = skipped), then best-improvement swaps.
   bool polish = true;
   std::size_t coverage_rounds = 50;
-  int discard = 2;     ///< g, elements discarded per round (>= 1)
+  int discard = 2;      ///< g, elements discarded per round (>= 1)
   int max_discard = 4;  ///< if > discard, the discard size grows by one per non-improving
                         ///< round up to this, then cycles back to `discard`; <= discard (e.g.
                         ///< 0) = fixed at `discard`, as in the paper
@@ -107,17 +107,17 @@ struct SetCoverResult {
   CoverStop stop = CoverStop::kNoImprovement;  ///< why the search stopped
   std::size_t lower_bound = 0;                 ///< proved: no fewer views reach the target
   CoverBound bound = CoverBound::kTrivial;
-  bool bound_exhausted = false;    ///< the branch and bound ran out of bound_nodes
-  std::uint64_t bound_nodes = 0;   ///< nodes the branch and bound searched
-  std::size_t greedy_views = 0;    ///< the plain greedy's count (the first incumbent)
-  bool vns_ran = false;            ///< false when the bound proved the incumbent optimal first
-  int best_instance = -1;          ///< VNS instance of the solution (-1: the branch and bound's)
+  bool bound_exhausted = false;      ///< the branch and bound ran out of bound_nodes
+  std::uint64_t bound_nodes = 0;     ///< nodes the branch and bound searched
+  std::size_t greedy_views = 0;      ///< the plain greedy's count (the first incumbent)
+  bool vns_ran = false;              ///< false when the bound proved the incumbent optimal first
+  int best_instance = -1;            ///< VNS instance of the solution (-1: the branch and bound's)
   std::size_t iterations = 0;        ///< VNS rounds of the best instance
   std::size_t total_iterations = 0;  ///< VNS rounds of all instances
   std::size_t polish_swaps = 0;      ///< coverage-improving swaps applied at the final count
-  bool time_capped = false;  ///< the safety cap stopped something: not reproducible
-  double bound_seconds = 0.0;  ///< wall time of the lower bound
-  double seconds = 0.0;        ///< wall time
+  bool time_capped = false;          ///< the safety cap stopped something: not reproducible
+  double bound_seconds = 0.0;        ///< wall time of the lower bound
+  double seconds = 0.0;              ///< wall time
 
   [[nodiscard]] bool feasible() const { return stop != CoverStop::kInfeasible; }
   [[nodiscard]] bool optimal() const { return feasible() && views.size() == lower_bound; }

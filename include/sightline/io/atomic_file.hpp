@@ -15,6 +15,10 @@ namespace sightline::io {
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write, bool binary = false);
 
+/// Checks, before any work, that `path` can become an output file: its folder exists and `path`
+/// is not itself a folder. Throws Error naming `path`.
+void check_output_path(const std::filesystem::path& path);
+
 /// Convenience: writes `content` atomically.
 void write_text_atomically(const std::filesystem::path& path, const std::string& content);
 

@@ -86,8 +86,9 @@ struct JointPath {
 /// else RRT-Connect (OMPL) within options.max_iterations, then simplified by a fixed number of
 /// rounds; the same query and seed give the same path in any process, call order or load unless
 /// time_capped. Never hangs: an impossible
-/// query (start or goal invalid or out of bounds, goal unreachable) returns a status other than kSolved with a
-/// reason. Throws sightline::Error on malformed input (invalid space or options, wrong sizes).
+/// query (start or goal invalid or out of bounds, goal unreachable) returns a status other than
+/// kSolved with a reason. Throws sightline::Error on malformed input (invalid space or options,
+/// wrong sizes).
 [[nodiscard]] JointPath plan_joint_path(const JointSpace& space, const StateValidity& validity,
                                         std::span<const double> start, std::span<const double> goal,
                                         const PathPlannerOptions& options = {});

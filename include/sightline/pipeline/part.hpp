@@ -37,12 +37,16 @@ struct PartSettings {
   double fit_length = 0.0;  ///< --fit, m: > 0 scales so the longest bounding-box side is this,
                             ///< centred at the origin (the benchmark convention); 0 keeps the size
   bool orient = false;      ///< --orient: repair inconsistent triangle winding
-  std::string sensor = "gocator3520";  ///< --sensor: a preset name or a sensor YAML file
-  double delta_max = 1e-3;             ///< --delta, m: the largest allowed point spacing
+  std::string sensor = "gocator3520";     ///< --sensor: a preset name or a sensor YAML file
+  double delta_max = 1e-3;                ///< --delta, m: the largest allowed point spacing
   double theta_max = 1.2217304763960306;  ///< --theta-max, rad (70 deg): largest incidence angle
   double oversampling = 10;  ///< Monte Carlo samples per target point of the Poisson-disk pass
-  std::uint64_t seed = 1;    ///< --seed of the surface sampling
-  int threads = 0;           ///< --threads (0 = all); never changes the result
+  /// Largest surface point count (area / delta^2) a part may ask for: a guard against a part in
+  /// metres read as millimetres, or a delta far too fine (12 M points took 412 s and 15 GB
+  /// before failing); 655 k points (the dragon at 800 mm) plan in about 13 s.
+  std::size_t max_points = 5'000'000;
+  std::uint64_t seed = 1;  ///< --seed of the surface sampling
+  int threads = 0;         ///< --threads (0 = all); never changes the result
 
   /// Empty if usable, else the problem naming the setting (e.g. "--delta must be > 0, got -1 mm").
   [[nodiscard]] std::string validate() const;

@@ -23,18 +23,18 @@ namespace sightline {
 /// defaults. Messages name each setting as the command line spells it.
 struct PlanSettings {
   ViewMethod method = ViewMethod::kSparse;  ///< --method
-  double kappa = 0;      ///< --kappa, fraction of sparse points; 0 = 0.25, or 0.2 with a cell
-  double min_cov = 0;    ///< --min-cov, covers per sparse point; 0 = 15, or 35 with a cell
-  double delta_d = 0;    ///< --delta-d, m: spatial bin size; 0 = eq. (3)
+  double kappa = 0;       ///< --kappa, fraction of sparse points; 0 = 0.25, or 0.2 with a cell
+  double min_cov = 0;     ///< --min-cov, covers per sparse point; 0 = 15, or 35 with a cell
+  double delta_d = 0;     ///< --delta-d, m: spatial bin size; 0 = eq. (3)
   double delta_beta = 0;  ///< --delta-beta, rad: orientation bin size; 0 = min FOV / 4
   int refine_steps = RefinementOptions{}.steps;         ///< --refine (0 = the paper's method)
   int refine_starts = RefinementOptions{}.starts;       ///< --refine-starts
   int race_rounds = RefinementOptions{}.race_rounds;    ///< --race-rounds
   int climb_rounds = RefinementOptions{}.climb_rounds;  ///< --climb
-  double depth_shift = 0.06;   ///< --depth-shift, m
-  double refine_shift = 0.08;  ///< --refine-shift, m
-  double refine_tilt = 0.2617993877991494;  ///< --refine-tilt, rad (15 deg)
-  int evaluation_views = 20;                ///< --eval-views
+  double depth_shift = 0.06;                            ///< --depth-shift, m
+  double refine_shift = 0.08;                           ///< --refine-shift, m
+  double refine_tilt = 0.2617993877991494;              ///< --refine-tilt, rad (15 deg)
+  int evaluation_views = 20;                            ///< --eval-views
   double coverage = 0.9;  ///< --coverage, eta_vis; 0 = no selection (evaluation only, no cell)
   std::size_t scp_rounds = SetCoverOptions{}.max_no_improve;  ///< --scp-rounds
   std::uint64_t bound_nodes = SetCoverOptions{}.bound_nodes;  ///< --bound-nodes
@@ -47,7 +47,7 @@ struct PlanSettings {
   std::string cell;  ///< --cell: "" = none; a bundled name (abb-dual, ...) or a cell YAML file
   std::filesystem::path data_dir;  ///< where bundled cells live; "" = $SIGHTLINE_DATA_DIR, else
                                    ///< the source tree's data/ folder
-  double capture_time = 1.0;  ///< --capture-time, s per capture (cycle time)
+  double capture_time = 1.0;       ///< --capture-time, s per capture (cycle time)
   std::size_t path_iterations = motion::PathPlannerOptions{}.max_iterations;  ///< --path-iterations
   double path_time = 5.0;  ///< --path-time, s: safety cap of each RRT-Connect leg
   std::uint64_t seed = 1;  ///< --seed of every randomized step

@@ -21,13 +21,13 @@ enum class ViewMethod { kSparse, kOffsetDof, kPotentialField };
 
 struct ViewPlannerOptions {
   ViewMethod method = ViewMethod::kSparse;
-  MeasurementSpec spec;          ///< delta_max 1 mm, theta_max 70 deg
-  SparseSamplingOptions sparse;  ///< kappa 0.25, min_cov 15 (the paper's synthetic defaults)
-  RefinementOptions refinement;  ///< 20 refined greedy steps (sparse only); steps = 0: off
-  BaselineOptions baseline;      ///< n_cams = area / (20 delta_max^2)
-  int evaluation_views = 20;     ///< length of the greedy coverage curve
-  std::uint64_t seed = 1;        ///< overrides the seeds of the sub-options
-  int threads = 0;               ///< 0 = all; the result does not depend on it
+  MeasurementSpec spec;                 ///< delta_max 1 mm, theta_max 70 deg
+  SparseSamplingOptions sparse;         ///< kappa 0.25, min_cov 15 (the paper's synthetic defaults)
+  RefinementOptions refinement;         ///< 20 refined greedy steps (sparse only); steps = 0: off
+  BaselineOptions baseline;             ///< n_cams = area / (20 delta_max^2)
+  int evaluation_views = 20;            ///< length of the greedy coverage curve
+  std::uint64_t seed = 1;               ///< overrides the seeds of the sub-options
+  int threads = 0;                      ///< 0 = all; the result does not depend on it
   const CancelToken* cancel = nullptr;  ///< polled throughout (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };

@@ -25,7 +25,7 @@ struct ReachabilityOptions {
   std::uint64_t seed = 1;      // redundancy sampling
   int threads = 0;             // 0 = all hardware threads
   double fk_tolerance = 1e-6;  // m and rad, IK solutions verified by FK
-  const CancelToken* cancel = nullptr;  // polled per viewpoint (throws Cancelled)
+  const CancelToken* cancel = nullptr;         // polled per viewpoint (throws Cancelled)
   [[nodiscard]] std::string validate() const;  // empty if fine
 };
 

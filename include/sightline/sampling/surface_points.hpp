@@ -25,7 +25,7 @@ struct SamplingOptions {
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all hardware threads; the result does not depend on it
   std::size_t max_points = 50'000'000;  ///< guard against absurd requests (area / delta^2)
-  const CancelToken* cancel = nullptr;   ///< polled between sample batches (throws Cancelled)
+  const CancelToken* cancel = nullptr;  ///< polled between sample batches (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
 

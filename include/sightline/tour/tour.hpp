@@ -101,7 +101,7 @@ struct TourOptions {
   std::size_t max_iterations = 0;     ///< VNS rounds per instance; 0 = no limit
   double time_limit = 10.0;  ///< safety cap (s) on the whole call, all instances together; 0 =
                              ///< none. Hitting it makes the result machine-dependent (reported)
-  int gap = 2;                        ///< g, contiguous elements erased per round (>= 1)
+  int gap = 2;               ///< g, contiguous elements erased per round (>= 1)
   int max_gap = 10;    ///< the gap grows by one per non-improving round up to this, then cycles
                        ///< back to `gap` (0 = up to the tour length; = gap: fixed, as in the
                        ///< paper); docs/tour.md has the measurements behind 10

@@ -17,10 +17,10 @@ namespace sightline {
 enum class SamplingStopReason { kNothingPicked, kIterationLimit };
 
 struct SparseSamplingOptions {
-  SparseVisibilityOptions sparse;  ///< kappa (0.25), Delta_d, Delta_beta, seed
-  double min_cov = 15;             ///< covers a point of P_sp needs before it stops counting
-  int max_iterations = 10000;      ///< safety bound on the selection loop
-  int threads = 0;                 ///< 0 = all; the result does not depend on it
+  SparseVisibilityOptions sparse;       ///< kappa (0.25), Delta_d, Delta_beta, seed
+  double min_cov = 15;                  ///< covers a point of P_sp needs before it stops counting
+  int max_iterations = 10000;           ///< safety bound on the selection loop
+  int threads = 0;                      ///< 0 = all; the result does not depend on it
   const CancelToken* cancel = nullptr;  ///< polled every iteration and simulated view
   [[nodiscard]] std::string validate() const;
 };

@@ -32,7 +32,7 @@ struct SparseVisibilityOptions {
   double delta_beta = 0.0;  ///< rad, orientation bin size; 0 = min(fov_x, fov_y) / 4
   bool extrapolate = true;  ///< apply step 5 (A_sp = A'_sp x A_cams); false: A_sp = A'_sp
   std::uint64_t seed = 1;
-  int threads = 0;  ///< 0 = all; the result does not depend on it
+  int threads = 0;                      ///< 0 = all; the result does not depend on it
   const CancelToken* cancel = nullptr;  ///< polled per batch of rays (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };

@@ -66,8 +66,8 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
 
 struct BestView {
   std::optional<std::size_t> index;  ///< the winning view; empty when none exceeds must_exceed
-  std::size_t visible = 0;     ///< its measured points (0 when none)
-  std::size_t views_cast = 0;  ///< views simulated with rays (the others were bounded away)
+  std::size_t visible = 0;           ///< its measured points (0 when none)
+  std::size_t views_cast = 0;        ///< views simulated with rays (the others were bounded away)
   std::size_t rays_cast = 0;
 };
 
