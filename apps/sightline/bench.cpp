@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <set>
 
 #include "commands.hpp"
 #include "report.hpp"
@@ -46,7 +48,9 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   if (files.empty())
     throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
   for (const auto& m : bench.methods) (void)parse_view_method(m);
-  fs::create_directories(bench.out_dir);
+  std::error_code ec;
+  if (fs::exists(bench.out_dir, ec) && !fs::is_directory(bench.out_dir, ec))
+    throw Error(with_file(bench.out_dir, "-o names a file, not a folder"));
 
   // Every model x method x run through the library's pipeline: the part prepared per run seed
   // (surface sampling is outside T), then plan_part with the evaluation only (coverage 0).
@@ -60,16 +64,28 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
     po.cell.clear();
     method_settings.push_back(plan_settings(common, po));
   }
-  RunControl control;
-  control.cancel = cancel;
+  // No per-run progress (each run prints its own line); each distinct warning once, not per run.
+  RunControl control = run_control(/*quiet=*/true, cancel);
+  auto warned = std::make_shared<std::set<std::string>>();
+  control.warning = [warned](const std::string& m) {
+    if (warned->insert(m).second) print_warning(m);
+  };
+
+  // Every model is read before any work, so a bad one fails the bench up front and leaves no
+  // output folder behind.
+  std::vector<MeshLoadResult> meshes;
+  for (const fs::path& file : files) {
+    MeshLoadOptions mo;
+    mo.fit_length = parse_length(bench.fit);
+    meshes.push_back(load_mesh(file, mo));
+  }
 
   BenchTable table;
   std::vector<std::string> models;
   json runs_json = json::array();
-  for (const fs::path& file : files) {
-    MeshLoadOptions mo;
-    mo.fit_length = parse_length(bench.fit);
-    const MeshLoadResult loaded = load_mesh(file, mo);
+  for (std::size_t fi = 0; fi < files.size(); ++fi) {
+    const fs::path& file = files[fi];
+    const MeshLoadResult& loaded = meshes[fi];
     const std::string model = file.stem().string();
     models.push_back(model);
     for (int run = 1; run <= bench.runs; ++run) {
@@ -122,6 +138,7 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
               {"threads", common.threads},
               {"runs", runs_json}};
   const std::string md = bench_markdown(table, bench.methods, models, bench.runs);
+  fs::create_directories(bench.out_dir);
   io::write_text_atomically(fs::path(bench.out_dir) / "bench.json", doc.dump(1) + "\n");
   io::write_text_atomically(fs::path(bench.out_dir) / "table2.md", md);
   write_curves_png((fs::path(bench.out_dir) / "coverage_curves.png").string(), table,

@@ -54,6 +54,22 @@ void print_json(const json& j) {
 
 }  // namespace
 
+void print_warning(const std::string& message) {
+  std::fputs(("sightline: warning: " + message + "\n").c_str(), stderr);
+}
+
+RunControl run_control(bool quiet, const CancelToken* cancel) {
+  RunControl control;
+  control.cancel = cancel;
+  if (!quiet) {
+    control.progress = [](const std::string& m) {
+      std::fputs(("[sightline] " + m + "\n").c_str(), stderr);
+    };
+  }
+  control.warning = print_warning;
+  return control;
+}
+
 PartSettings part_settings_of(const CommonOptions& c) {
   PartSettings s;
   s.units = c.units == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
@@ -77,8 +93,11 @@ int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
   mo.orient = ps.orient;
   const MeshLoadResult loaded = load_mesh(mesh_path, mo);
   const MeshStatistics& s = loaded.stats;
+  const std::vector<std::string> warnings = mesh_warnings(s, ps.orient);
+  for (const std::string& w : warnings) print_warning(with_file(mesh_path, w));
   json j = json::parse(mesh_statistics_document(s));
   j["file"] = mesh_path;
+  j["warnings"] = warnings;
   j["seconds"] = since(t0);
   if (common.json) {
     print_json(j);
@@ -93,9 +112,6 @@ int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
         s.duplicates_dropped, s.area * 1e6, size.x(), size.y(), size.z(), s.boundary_edges,
         s.non_manifold_edges, s.components, s.inconsistent_edges,
         s.flipped_triangles ? fmt::format(" ({} triangles flipped)", s.flipped_triangles) : "");
-    if (s.inconsistent_edges > 0 && !common.orient) {
-      std::cout << "  warning: inconsistent winding gives wrong normals; --orient repairs it\n";
-    }
   }
   return 0;
 }
@@ -105,9 +121,7 @@ int run_sample(const CommonOptions& common, const std::string& mesh_path, const 
   Progress progress(common.quiet);
   const PartSettings settings = part_settings_of(common);
   check_output_folder(output);
-  RunControl control;
-  control.cancel = cancel;
-  control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
+  const RunControl control = run_control(common.quiet, cancel);
   const Part part = Part::load(mesh_path, settings, control);
   io::write_points_ply(output, part.points().positions, part.points().normals);
   progress.say("wrote {}", output);
@@ -129,9 +143,8 @@ int run_simulate(const CommonOptions& common, const std::string& mesh_path,
   Progress progress(common.quiet);
   const PartSettings settings = part_settings_of(common);
   const std::vector<Pose> views = io::read_views_json(views_path);
-  RunControl control;
-  control.cancel = cancel;
-  control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
+  if (views.empty()) throw Error(with_file(views_path, "no views to simulate (the list is empty)"));
+  const RunControl control = run_control(common.quiet, cancel);
   const Part part = Part::load(mesh_path, settings, control);
   const SimulationResult sim = part.simulate(views, common.threads);
   const std::size_t m = part.points().size();
@@ -210,9 +223,7 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
   if (!p.output.empty()) check_output_folder(p.output);
   if (p.render && p.output.empty())
     throw Error("--render needs -o plan.json (the picture goes beside it)");
-  RunControl control;
-  control.cancel = cancel;
-  control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
+  const RunControl control = run_control(common.quiet, cancel);
   Part part = Part::load(mesh_path, part_settings, control);
   const PartPlan plan = plan_part(part, settings, control);
   std::vector<std::string> files;
@@ -289,13 +300,6 @@ namespace sightline::cli {
 
 namespace {
 
-RunControl control_of(const Progress& progress, const CancelToken* cancel) {
-  RunControl control;
-  control.cancel = cancel;
-  control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
-  return control;
-}
-
 viewer::RenderOptions render_options(const CommonOptions& common, const ViewCommandOptions& v) {
   viewer::RenderOptions ro;
   const auto x = v.size.find('x');
@@ -320,7 +324,7 @@ viewer::RenderOptions render_options(const CommonOptions& common, const ViewComm
 int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel) {
   Progress progress(common.quiet);
   check_output_folder(v.output);
-  const RunControl control = control_of(progress, cancel);
+  const RunControl control = run_control(common.quiet, cancel);
   const viewer::PlanFile plan = viewer::read_plan(v.plan);
   const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
   const std::string html = viewer::viewer_html(cov);
@@ -339,7 +343,7 @@ int run_render(const CommonOptions& common, const ViewCommandOptions& v,
   Progress progress(common.quiet);
   const viewer::RenderOptions ro = render_options(common, v);
   check_output_folder(v.output);
-  const RunControl control = control_of(progress, cancel);
+  const RunControl control = run_control(common.quiet, cancel);
   const viewer::PlanFile plan = viewer::read_plan(v.plan);
   const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
   const auto t0 = Clock::now();

@@ -24,6 +24,12 @@ struct CommonOptions {
   std::string theta_max = "70deg";
 };
 
+/// Warnings go to stderr even with --quiet ("sightline: warning: ..."): they say what to check
+/// before trusting a result.
+void print_warning(const std::string& message);
+/// Progress on stderr as "[sightline] ..." (none when quiet), warnings always, the cancel token.
+RunControl run_control(bool quiet, const CancelToken* cancel);
+
 int run_inspect(const CommonOptions& common, const std::string& mesh);
 int run_sample(const CommonOptions& common, const std::string& mesh, const std::string& output,
                const CancelToken* cancel);

@@ -74,11 +74,11 @@ def test_unknown_cell(cli, cup_ply, small_part, tmp_path):
     assert str(e.value) == cli_message(cli, cup_ply, "--delta", "3mm", "--cell", "nope", "-o", out)
 
 
-def test_no_plan(cli, cup_ply):
-    part = sightline.prepare(cup_ply, delta="3mm", fit="2mm")
+def test_part_below_the_spacing(cli, cup_ply):
+    # A part smaller than delta_max is refused while it is prepared, as the command line does.
     with pytest.raises(RuntimeError) as e:
-        sightline.plan(part)
-    assert "no plan" in str(e.value)
+        sightline.prepare(cup_ply, delta="3mm", fit="2mm")
+    assert "below --delta" in str(e.value)
     assert str(e.value) == cli_message(cli, cup_ply, "--delta", "3mm", "--fit", "2mm")
 
 

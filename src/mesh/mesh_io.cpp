@@ -138,12 +138,21 @@ std::vector<Tri> nondegenerate_triangles(const TriangleMesh& input,
       ++stats.degenerate_dropped;
       continue;
     }
+    // The test is scale-invariant: edges are divided by their largest coordinate first, so a
+    // valid triangle at 1e200 (whose squared lengths overflow) is not taken for a degenerate one.
     const Vec3& a = input.vertices[t[0]];
-    const Vec3& b = input.vertices[t[1]];
-    const Vec3& c = input.vertices[t[2]];
-    const double longest2 =
-        std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    const double cross = (b - a).cross(c - a).norm();
+    Vec3 ab = input.vertices[t[1]] - a;
+    Vec3 ac = input.vertices[t[2]] - a;
+    const double extent = std::max(ab.cwiseAbs().maxCoeff(), ac.cwiseAbs().maxCoeff());
+    if (!(extent > 0.0) || !std::isfinite(extent)) {
+      ++stats.degenerate_dropped;
+      continue;
+    }
+    ab /= extent;
+    ac /= extent;
+    const Vec3 bc = ac - ab;
+    const double longest2 = std::max({ab.squaredNorm(), ac.squaredNorm(), bc.squaredNorm()});
+    const double cross = ab.cross(ac).norm();
     if (!(cross > 1e-14 * longest2)) {
       ++stats.degenerate_dropped;
       continue;
@@ -354,7 +363,8 @@ namespace {
 
 // The checks, cleaning and scaling shared by files and in-memory meshes (throws Error without the
 // file name; the callers add it).
-void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResult& result) {
+void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResult& result,
+                 std::size_t short_faces = 0) {
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
     if (!mesh.vertices[v].allFinite()) {
       throw Error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
@@ -363,7 +373,12 @@ void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResu
                   std::to_string(mesh.vertices[v].z()) + ")");
     }
   }
-  if (mesh.triangles.empty()) throw Error("no triangles (the file has no faces)");
+  result.stats.short_faces_dropped = short_faces;
+  if (mesh.triangles.empty()) {
+    throw Error(short_faces > 0 ? "no triangles: all " + std::to_string(short_faces) +
+                                      " faces have fewer than 3 vertices"
+                                : std::string("no triangles (the file has no faces)"));
+  }
   if (mesh.vertices.size() > std::numeric_limits<std::uint32_t>::max()) {
     throw Error("too many vertices (" + std::to_string(mesh.vertices.size()) + ")");
   }
@@ -392,6 +407,20 @@ void finish_mesh(TriangleMesh mesh, const MeshLoadOptions& options, MeshLoadResu
 }
 
 }  // namespace
+
+std::vector<std::string> mesh_warnings(const MeshStatistics& s, bool orient) {
+  std::vector<std::string> out;
+  if (s.inconsistent_edges > 0 && !orient) {
+    out.push_back(std::to_string(s.inconsistent_edges) +
+                  " edges are inconsistently wound, so some normals point inward and those "
+                  "surfaces count as unseen; --orient repairs it");
+  }
+  if (s.short_faces_dropped > 0) {
+    out.push_back(std::to_string(s.short_faces_dropped) +
+                  " faces with fewer than 3 vertices dropped (not triangles)");
+  }
+  return out;
+}
 
 MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options) {
   namespace fs = std::filesystem;
@@ -440,7 +469,7 @@ MeshLoadResult load_mesh(const std::filesystem::path& path, const MeshLoadOption
     TriangleMesh mesh;
     mesh.vertices = std::move(raw.vertices);
     mesh.triangles = std::move(raw.triangles);
-    finish_mesh(std::move(mesh), options, result);
+    finish_mesh(std::move(mesh), options, result, raw.short_faces);
   } catch (const Error& e) {
     throw Error(with_file(name, e.what()));
   } catch (const std::bad_alloc&) {

@@ -20,11 +20,13 @@
 
 namespace sightline::mesh_detail {
 
-/// Raw reader output: triangles may still be degenerate (a polygon with fewer than three corners
-/// becomes a triangle with repeated indices, so that cleaning counts it); indices are in range.
+/// Raw reader output: triangles may still be degenerate (counted by cleaning); a face with fewer
+/// than three corners is not a triangle at all: it is dropped and counted in short_faces. Indices
+/// are in range.
 struct RawMesh {
   std::vector<Vec3> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::size_t short_faces = 0;
 };
 
 RawMesh read_ply(std::string_view data);

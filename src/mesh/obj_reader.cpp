@@ -28,8 +28,8 @@ RawMesh read_obj(std::string_view data) {
                       std::to_string(mesh.vertices.size()) + " has fewer than 3 coordinates");
         }
         if (!parse_double(s, p[a])) {
-          throw Error("line " + std::to_string(lines.line()) + ": '" + std::string(s) +
-                      "' is not a number");
+          throw Error("line " + std::to_string(lines.line()) + ": " + quoted(s) +
+                      " is not a number");
         }
       }
       mesh.vertices.push_back(p);
@@ -40,8 +40,7 @@ RawMesh read_obj(std::string_view data) {
         const std::string_view first = s.substr(0, s.find('/'));
         std::int64_t i = 0;
         if (!parse_int(first, i)) {
-          throw Error("line " + std::to_string(lines.line()) + ": bad face index '" +
-                      std::string(s) + "'");
+          throw Error("line " + std::to_string(lines.line()) + ": bad face index " + quoted(s));
         }
         std::int64_t idx = 0;
         if (i > 0) {
@@ -69,11 +68,10 @@ RawMesh read_obj(std::string_view data) {
         }
         poly.push_back(idx);
       }
-      if (!poly.empty()) {
-        const auto c = [&](std::size_t j) {
-          return static_cast<std::uint32_t>(poly[std::min(j, poly.size() - 1)]);
-        };
-        if (poly.size() < 3) mesh.triangles.push_back({c(0), c(1), c(2)});
+      if (poly.size() < 3) {
+        ++mesh.short_faces;
+      } else {
+        const auto c = [&](std::size_t j) { return static_cast<std::uint32_t>(poly[j]); };
         for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
           mesh.triangles.push_back({c(0), c(j), c(j + 1)});
         }

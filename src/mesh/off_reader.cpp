@@ -36,8 +36,7 @@ RawMesh read_off(std::string_view data) {
   auto take_counts = [&](LineTokens& tk, std::string_view first) {
     for (std::string_view s = first; !s.empty() && got < 3; s = tk.next()) {
       if (!parse_int(s, counts[got]) || counts[got] < 0) {
-        throw Error("line " + std::to_string(lines.line()) + ": bad count '" + std::string(s) +
-                    "'");
+        throw Error("line " + std::to_string(lines.line()) + ": bad count " + quoted(s));
       }
       ++got;
     }
@@ -72,7 +71,7 @@ RawMesh read_off(std::string_view data) {
       if (!parse_double(s, p[a])) {
         throw Error("line " + std::to_string(lines.line()) + ": vertex " + std::to_string(i) +
                     (s.empty() ? std::string(" has fewer than 3 coordinates")
-                               : ": '" + std::string(s) + "' is not a number"));
+                               : ": " + quoted(s) + " is not a number"));
       }
     }
     mesh.vertices.push_back(p);
@@ -88,7 +87,7 @@ RawMesh read_off(std::string_view data) {
     const std::string_view ns = tk.next();
     if (!parse_int(ns, n) || n < 0) {
       throw Error("line " + std::to_string(lines.line()) + ": face " + std::to_string(f) +
-                  ": bad vertex count '" + std::string(ns) + "'");
+                  ": bad vertex count " + quoted(ns));
     }
     poly.clear();
     for (std::int64_t j = 0; j < n; ++j) {
@@ -100,7 +99,7 @@ RawMesh read_off(std::string_view data) {
       }
       if (!parse_int(s, idx)) {
         throw Error("line " + std::to_string(lines.line()) + ": face " + std::to_string(f) +
-                    ": bad index '" + std::string(s) + "'");
+                    ": bad index " + quoted(s));
       }
       if (idx < 0 || static_cast<std::uint64_t>(idx) >= nv) {
         throw Error("line " + std::to_string(lines.line()) + ": " +
@@ -108,11 +107,12 @@ RawMesh read_off(std::string_view data) {
       }
       poly.push_back(static_cast<std::uint32_t>(idx));
     }
-    if (poly.empty()) continue;
-    const auto c = [&](std::size_t j) { return poly[std::min(j, poly.size() - 1)]; };
-    if (poly.size() < 3) mesh.triangles.push_back({c(0), c(1), c(2)});
+    if (poly.size() < 3) {
+      ++mesh.short_faces;
+      continue;
+    }
     for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
-      mesh.triangles.push_back({c(0), c(j), c(j + 1)});
+      mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});
     }
   }
   return mesh;

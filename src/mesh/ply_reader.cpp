@@ -136,8 +136,7 @@ class ValueSource {
     const std::string_view s = tok_.next();
     if (s.empty()) return false;
     if (!parse_double(s, out)) {
-      throw Error("line " + std::to_string(tok_.line()) + ": '" + std::string(s) +
-                  "' is not a number");
+      throw Error("line " + std::to_string(tok_.line()) + ": " + quoted(s) + " is not a number");
     }
     return true;
   }
@@ -216,14 +215,14 @@ RawMesh read_ply(std::string_view data) {
       } else if (f == "binary_big_endian") {
         format = PlyFormat::kBinaryBE;
       } else {
-        throw Error(where + ": unknown format '" + std::string(f) + "'");
+        throw Error(where + ": unknown format " + quoted(f));
       }
     } else if (kw == "element") {
       PlyElement e;
       e.name = std::string(tk.next());
       std::int64_t count = -1;
       if (e.name.empty() || !parse_int(tk.next(), count) || count < 0) {
-        throw Error(where + ": bad element line '" + std::string(line) + "'");
+        throw Error(where + ": bad element line " + quoted(line));
       }
       e.count = static_cast<std::uint64_t>(count);
       elements.push_back(std::move(e));
@@ -237,7 +236,7 @@ RawMesh read_ply(std::string_view data) {
         const std::string_view vt = tk.next();
         const auto c = parse_type(ct);
         const auto v = parse_type(vt);
-        if (!c || !v) throw Error(where + ": unknown list type in '" + std::string(line) + "'");
+        if (!c || !v) throw Error(where + ": unknown list type in " + quoted(line));
         if (*c == PlyType::kFloat32 || *c == PlyType::kFloat64) {
           throw Error(where + ": list length type must be an integer type");
         }
@@ -245,14 +244,14 @@ RawMesh read_ply(std::string_view data) {
         p.value_type = *v;
       } else {
         const auto v = parse_type(t);
-        if (!v) throw Error(where + ": unknown property type '" + std::string(t) + "'");
+        if (!v) throw Error(where + ": unknown property type " + quoted(t));
         p.value_type = *v;
       }
       p.name = std::string(tk.next());
       if (p.name.empty()) throw Error(where + ": property without a name");
       elements.back().props.push_back(std::move(p));
     } else {
-      throw Error(where + ": unknown keyword '" + std::string(kw) + "'");
+      throw Error(where + ": unknown keyword " + quoted(kw));
     }
   }
   if (!end_header) throw Error("truncated: the PLY header has no end_header line");
@@ -357,12 +356,10 @@ RawMesh read_ply(std::string_view data) {
           poly.push_back(idx);
         }
         if (is_face) {
-          if (poly.empty()) continue;
-          const auto c = [&](std::size_t j) {
-            return static_cast<std::uint32_t>(poly[std::min(j, poly.size() - 1)]);
-          };
+          const auto c = [&](std::size_t j) { return static_cast<std::uint32_t>(poly[j]); };
           if (poly.size() < 3) {
-            mesh.triangles.push_back({c(0), c(1), c(2)});  // degenerate: counted by cleaning
+            ++mesh.short_faces;
+            continue;
           }
           for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
             mesh.triangles.push_back({c(0), c(j), c(j + 1)});

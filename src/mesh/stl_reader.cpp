@@ -47,14 +47,14 @@ RawMesh read_ascii(std::string_view data) {
       throw Error("truncated: the file ends inside facet " + std::to_string(facet));
     }
     if (s != word) {
-      throw Error(where() + "expected '" + std::string(word) + "', found '" + std::string(s) + "'");
+      throw Error(where() + "expected " + quoted(word) + ", found " + quoted(s));
     }
   };
   const auto number = [&](std::size_t facet) {
     const std::string_view s = tok.next();
     if (s.empty()) throw Error("truncated: the file ends inside facet " + std::to_string(facet));
     double v = 0.0;
-    if (!parse_double(s, v)) throw Error(where() + "'" + std::string(s) + "' is not a number");
+    if (!parse_double(s, v)) throw Error(where() + quoted(s) + " is not a number");
     return v;
   };
   std::size_t facet = 0;
@@ -73,7 +73,7 @@ RawMesh read_ascii(std::string_view data) {
       continue;
     }
     if (s != "facet" || ended) {
-      throw Error(where() + "expected 'facet' or 'endsolid', found '" + std::string(s) + "'");
+      throw Error(where() + "expected 'facet' or 'endsolid', found " + quoted(s));
     }
     expect("normal", facet);
     for (int k = 0; k < 3; ++k) number(facet);
@@ -86,7 +86,7 @@ RawMesh read_ascii(std::string_view data) {
       if (w.empty()) throw Error("truncated: the file ends inside facet " + std::to_string(facet));
       if (w == "endloop") break;
       if (w != "vertex") {
-        throw Error(where() + "expected 'vertex' or 'endloop', found '" + std::string(w) + "'");
+        throw Error(where() + "expected 'vertex' or 'endloop', found " + quoted(w));
       }
       Vec3 p;
       for (int a = 0; a < 3; ++a) p[a] = number(facet);
@@ -95,11 +95,9 @@ RawMesh read_ascii(std::string_view data) {
     }
     expect("endfacet", facet);
     if (corners < 3) {
-      // A facet with fewer than three corners: keep it as a degenerate triangle (counted).
-      while (corners < 3) {
-        mesh.vertices.push_back(corners == 0 ? Vec3::Zero() : mesh.vertices.back());
-        ++corners;
-      }
+      // A facet with fewer than three corners is no triangle: dropped and counted (its corners
+      // stay unreferenced and cleaning removes them).
+      ++mesh.short_faces;
     }
     for (std::uint32_t j = 1; j + 1 < corners; ++j) {
       mesh.triangles.push_back({base, base + j, base + j + 1});

@@ -25,6 +25,7 @@ json mesh_stats_json(const MeshStatistics& s) {
   return json{{"vertices", s.vertices},
               {"triangles", s.triangles},
               {"input_triangles", s.input_triangles},
+              {"short_faces_dropped", s.short_faces_dropped},
               {"degenerate_dropped", s.degenerate_dropped},
               {"duplicates_dropped", s.duplicates_dropped},
               {"boundary_edges", s.boundary_edges},
@@ -254,7 +255,8 @@ std::string plan_document(const Part& part, const PartPlan& plan,
   doc["input"] = {{"mesh", part.name()},
                   {"mesh_stats", mesh_stats_json(part.mesh_stats())},
                   {"points", part.points().size()},
-                  {"sampling_seconds", part.sampling().seconds}};
+                  {"sampling_seconds", part.sampling().seconds},
+                  {"warnings", part.warnings()}};
   // How the part was prepared, so a reader (sightline view / render) can prepare it again.
   const PartSettings& ps = part.settings();
   doc["input"]["settings"] = {{"units", ps.units == InputUnits::kMetre ? "m" : "mm"},

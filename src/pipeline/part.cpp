@@ -48,6 +48,7 @@ struct Part::Impl {
   SamplingResult sampling;
   std::unique_ptr<RayCaster> caster;
   std::unique_ptr<SimulationScene> scene;
+  std::vector<std::string> warnings;
 };
 
 Part::Part(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -88,7 +89,32 @@ Part Part::finish(std::unique_ptr<Part::Impl> impl, const RunControl& control) {
   const MeshStatistics& st = impl->loaded.stats;
   control.say(fmt::format("loaded {} ({} triangles, area {:.6g} mm^2)", impl->name,
                           impl->loaded.mesh.num_triangles(), st.area * 1e6));
+  const auto warn = [&](const std::string& problem) {
+    impl->warnings.push_back(with_file(impl->name, problem));
+    control.warn(impl->warnings.back());
+  };
+  for (const std::string& w : mesh_warnings(st, s.orient)) warn(w);
+  const Vec3 size = st.bounds.size();
+  if (!std::isfinite(st.area) || !size.allFinite()) {
+    throw Error(
+        with_file(impl->name, fmt::format("the part is too large to measure ({:.3g} m across, "
+                                          "area {:.3g} m^2): check --units and --fit",
+                                          size.maxCoeff(), st.area)));
+  }
+  if (size.maxCoeff() < s.delta_max) {
+    throw Error(with_file(impl->name,
+                          fmt::format("the part's largest extent ({}) is below --delta ({}): there "
+                                      "is no surface to measure at that spacing (is it in metres? "
+                                      "--units m; or use --fit, or a finer --delta)",
+                                      mm(size.maxCoeff()), mm(s.delta_max))));
+  }
   const double wanted = st.area / (s.delta_max * s.delta_max);
+  if (wanted < 100.0) {
+    warn(
+        fmt::format("only about {:.0f} surface points at --delta {}: the part is {} across; is it "
+                    "in metres (--units m) or does it need --fit?",
+                    wanted, mm(s.delta_max), mm(size.maxCoeff())));
+  }
   if (!(wanted <= static_cast<double>(s.max_points))) {
     throw Error(with_file(
         impl->name,
@@ -162,6 +188,9 @@ Part Part::from_mesh(const TriangleMesh& mesh, const PartSettings& settings,
 
 const std::string& Part::name() const {
   return impl_->name;
+}
+const std::vector<std::string>& Part::warnings() const {
+  return impl_->warnings;
 }
 const TriangleMesh& Part::mesh() const {
   return impl_->loaded.mesh;

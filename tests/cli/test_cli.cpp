@@ -173,9 +173,9 @@ TEST_F(Cli, PlanWritesDocumentedSchema) {
   const CliRun tiny =
       run("plan " + p("cup.ply") + " --fit 0.5mm --delta 1mm -o " + p("tiny.json") + " -q");
   EXPECT_NE(tiny.code, 0);
-  EXPECT_NE(tiny.err.find("no plan"), std::string::npos) << tiny.err;
   EXPECT_NE(tiny.err.find("cup.ply"), std::string::npos) << tiny.err;
-  EXPECT_NE(tiny.err.find("below delta_max"), std::string::npos) << tiny.err;
+  EXPECT_NE(tiny.err.find("below --delta"), std::string::npos) << tiny.err;
+  EXPECT_NE(tiny.err.find("--units m"), std::string::npos) << tiny.err;
   EXPECT_EQ(std::count(tiny.err.begin(), tiny.err.end(), '\n'), 1) << tiny.err;
   EXPECT_FALSE(fs::exists(p("tiny.json")));
 }

@@ -606,6 +606,78 @@ TEST_F(MeshIo, DegenerateAndDuplicateTrianglesAreDroppedAndCounted) {
   EXPECT_EQ(s.stats.triangles, 12U);
 }
 
+TEST_F(MeshIo, FacesWithFewerThanThreeVerticesAreCountedApartFromDegenerateTriangles) {
+  // The tetrahedron plus faces of 0, 1 and 2 vertices: those are not triangles, so they are not
+  // "degenerate triangles"; they are counted as short faces and warned about.
+  const std::string verts = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  const std::string tet_faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 7\n"
+      "property list uchar int vertex_indices\nend_header\n" +
+      verts + tet_faces + "0\n1 0\n2 0 1\n";
+  const std::string off = "OFF\n4 7 0\n" + verts + tet_faces + "0\n1 0\n2 0 1\n";
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+      "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf\nf 1\nf 1 2\n";
+  TriangleMesh tet;
+  tet.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tet.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::string stl = stl_ascii(tet);
+  const std::string two_corner =
+      "facet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\n";
+  stl.insert(stl.find("endsolid"), two_corner + two_corner + two_corner);
+  MeshLoadOptions o;
+  o.units = InputUnits::kMetre;
+  for (const auto& [name, content] : std::vector<std::pair<std::string, std::string>>{
+           {"short.ply", ply}, {"short.off", off}, {"short.obj", obj}, {"short.stl", stl}}) {
+    SCOPED_TRACE(name);
+    const auto r = load_mesh(write(name, content), o);
+    EXPECT_EQ(r.stats.short_faces_dropped, 3U);
+    EXPECT_EQ(r.stats.degenerate_dropped, 0U);
+    EXPECT_EQ(r.stats.triangles, 4U);
+    EXPECT_NEAR(r.stats.area, kTetArea, 1e-6);
+    const auto warnings = mesh_warnings(r.stats, false);
+    ASSERT_EQ(warnings.size(), 1U);
+    EXPECT_THAT(warnings[0], HasSubstr("3 faces with fewer than 3 vertices dropped"));
+  }
+  // Only short faces: no triangles, said so.
+  EXPECT_THAT(load_error(write("only.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n1 2\n")),
+              HasSubstr("all 2 faces have fewer than 3 vertices"));
+}
+
+TEST_F(MeshIo, DegeneracyTestIsScaleInvariant) {
+  // The same tetrahedron at 1e-150, 1 and 1e200 (its squared edge lengths overflow a double):
+  // nothing is degenerate at any scale, and the areas scale by s^2 where representable.
+  for (const double scale : {1e-150, 1.0, 1e200}) {
+    SCOPED_TRACE(scale);
+    TriangleMesh tet;
+    tet.vertices = {{0, 0, 0}, {scale, 0, 0}, {0, scale, 0}, {0, 0, scale}};
+    tet.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    MeshStatistics stats;
+    const TriangleMesh cleaned = clean_mesh(tet, false, stats);
+    EXPECT_EQ(stats.degenerate_dropped, 0U);
+    EXPECT_EQ(cleaned.triangles.size(), 4U);
+    // A sliver 1e-15 of its length thick is still degenerate at every scale.
+    tet.vertices.push_back({2 * scale, 1e-15 * scale, 0});
+    tet.triangles.push_back({0, 1, 4});
+    MeshStatistics sliver;
+    (void)clean_mesh(tet, false, sliver);
+    EXPECT_EQ(sliver.degenerate_dropped, 1U);
+  }
+}
+
+TEST_F(MeshIo, BytesFromACorruptFileAreQuotedPrintably) {
+  // An escape sequence and a control byte after the PLY magic appear as \xNN in the one-line
+  // message, never raw (they would garble the terminal or split the line).
+  const std::string msg = load_error(write("esc.ply", "ply\nformat ascii 1.0\n\x1b[31mjunk\x01\n"));
+  EXPECT_THAT(msg, HasSubstr("'\\x1b[31mjunk\\x01'"));
+  for (const char ch : msg) EXPECT_TRUE(ch >= 0x20 && ch < 0x7f) << int(ch);
+  const std::string off = load_error(write("esc.off", "OFF\n\x1b\x07 3 1\n"));
+  EXPECT_THAT(off, HasSubstr("'\\x1b\\x07'"));
+  EXPECT_EQ(quoted(std::string(50, 'a'), 40), "'" + std::string(40, 'a') + "...'");
+}
+
 TEST_F(MeshIo, GridBoxMergesVerticesAndOpenBoxCountsBoundary) {
   for (int n : {1, 3}) {
     SCOPED_TRACE(n);

@@ -3,8 +3,10 @@
 // the mesh has 40 vertices". The command line prints it and exits non-zero.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace sightline {
 
@@ -16,6 +18,31 @@ class Error : public std::runtime_error {
 /// "file: problem" (or just "problem" when file is empty).
 [[nodiscard]] inline std::string with_file(const std::string& file, const std::string& problem) {
   return file.empty() ? problem : file + ": " + problem;
+}
+
+/// Text taken from a file, fit to quote in a one-line message: in single quotes, bytes outside
+/// printable ASCII written as \xNN (so an escape sequence or a newline in a corrupt file cannot
+/// garble the terminal or split the line), cut after `max_chars` characters with "...".
+[[nodiscard]] inline std::string quoted(std::string_view text, std::size_t max_chars = 40) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "'";
+  std::size_t shown = 0;
+  for (const char ch : text) {
+    if (shown == max_chars) {
+      out += "...";
+      break;
+    }
+    const auto byte = static_cast<unsigned char>(ch);
+    if (byte >= 0x20 && byte < 0x7f) {
+      out += ch;
+    } else {
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    }
+    ++shown;
+  }
+  return out + "'";
 }
 
 }  // namespace sightline

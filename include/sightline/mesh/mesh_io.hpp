@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "sightline/mesh/mesh.hpp"
 
@@ -23,19 +24,20 @@ struct MeshLoadOptions {
 struct MeshStatistics {
   std::size_t vertices = 0;
   std::size_t triangles = 0;
-  std::size_t input_triangles = 0;     ///< as read from the file (after strip expansion)
-  std::size_t degenerate_dropped = 0;  ///< zero-area or repeated-index triangles removed
-  std::size_t duplicates_dropped = 0;  ///< triangles with the same vertex set as an earlier one
-  std::size_t boundary_edges = 0;      ///< edges used by one triangle
-  std::size_t non_manifold_edges = 0;  ///< edges used by three or more triangles
-  std::size_t components = 0;          ///< edge-connected components
-  std::size_t inconsistent_edges = 0;  ///< manifold edges whose two triangles disagree in winding
-  std::size_t flipped_triangles = 0;   ///< triangles re-oriented by `orient`
-  double area = 0.0;                   ///< m^2
-  BoundingBox bounds;                  ///< m, after units/fit
-  double scale_applied = 1.0;          ///< file units -> metres, including fit
-  std::string format;                  ///< "ply", "obj", "stl", "off", else the extension
-  std::string reader;                  ///< "assimp" or "sightline"
+  std::size_t input_triangles = 0;      ///< as read from the file (after strip expansion)
+  std::size_t short_faces_dropped = 0;  ///< faces of the file with 0-2 vertices (not triangles)
+  std::size_t degenerate_dropped = 0;   ///< zero-area or repeated-index triangles removed
+  std::size_t duplicates_dropped = 0;   ///< triangles with the same vertex set as an earlier one
+  std::size_t boundary_edges = 0;       ///< edges used by one triangle
+  std::size_t non_manifold_edges = 0;   ///< edges used by three or more triangles
+  std::size_t components = 0;           ///< edge-connected components
+  std::size_t inconsistent_edges = 0;   ///< manifold edges whose two triangles disagree in winding
+  std::size_t flipped_triangles = 0;    ///< triangles re-oriented by `orient`
+  double area = 0.0;                    ///< m^2
+  BoundingBox bounds;                   ///< m, after units/fit
+  double scale_applied = 1.0;           ///< file units -> metres, including fit
+  std::string format;                   ///< "ply", "obj", "stl", "off", else the extension
+  std::string reader;                   ///< "assimp" or "sightline"
 };
 
 struct MeshLoadResult {
@@ -70,6 +72,12 @@ MeshLoadResult load_mesh(const TriangleMesh& mesh, const MeshLoadOptions& option
 /// orientation. `stats` gets the counts; the result may have zero triangles (load_mesh treats that
 /// as an error). Throws Error if `mesh` fails validate().
 TriangleMesh clean_mesh(const TriangleMesh& mesh, bool orient, MeshStatistics& stats);
+
+/// What a user should know about a loaded mesh before trusting a plan of it, one line each without
+/// the file name: inconsistent winding (wrong normals; `orient` repairs it), faces with fewer than
+/// 3 vertices dropped. Empty when there is nothing to say. Every command that loads a mesh
+/// reports these (the CLI on stderr, the plan document under input.warnings).
+[[nodiscard]] std::vector<std::string> mesh_warnings(const MeshStatistics& stats, bool orient);
 
 /// Writes a mesh as binary PLY (atomically).
 void save_mesh_ply(const std::filesystem::path& path, const TriangleMesh& mesh);

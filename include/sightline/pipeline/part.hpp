@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "sightline/core/cancel.hpp"
 #include "sightline/mesh/mesh_io.hpp"
@@ -23,10 +24,20 @@ namespace sightline {
 /// Cancelled within about a second of cancel() (a dense simulation batch is the longest step).
 struct RunControl {
   std::function<void(const std::string& message)> progress;
+  /// One-line warnings ("FILE: problem"): what the user should know before trusting the result
+  /// (e.g. inconsistent winding). Empty = handed to `progress` as "warning: ...".
+  std::function<void(const std::string& message)> warning;
   const CancelToken* cancel = nullptr;
 
   void say(const std::string& message) const {
     if (progress) progress(message);
+  }
+  void warn(const std::string& message) const {
+    if (warning) {
+      warning(message);
+    } else {
+      say("warning: " + message);
+    }
   }
 };
 
@@ -77,6 +88,9 @@ class Part {
   [[nodiscard]] const MeasurementSpec& spec() const;
   [[nodiscard]] const SimulationScene& scene() const;
   [[nodiscard]] const PartSettings& settings() const;
+  /// The warnings given while preparing the part ("FILE: problem"; also handed to
+  /// RunControl::warn): the mesh's (mesh_warnings) and a surface too small for its spacing.
+  [[nodiscard]] const std::vector<std::string>& warnings() const;
 
   /// Dense simulation of the given scanner poses (T_part_scanner) against the part's points.
   [[nodiscard]] SimulationResult simulate(std::span<const Pose> views, int threads = 0) const;
