@@ -199,6 +199,8 @@ PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions
   s.tour_rounds = p.tour_rounds;
   s.tour_time = parse_duration(p.tour_time);
   s.certify = p.certify;
+  s.require_coverage = p.require_coverage;
+  s.allow_incomplete = p.allow_incomplete;
   s.certify_time = parse_duration(p.certify_time);
   s.certify_method = p.certify_method == "integer-program" ? ExactCoverMethod::kIntegerProgram
                                                            : ExactCoverMethod::kBranchAndBound;
@@ -265,6 +267,19 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
     ro.threads = common.threads;
     viewer::write_png(png, viewer::render_plan(cov, ro));
     progress.say("wrote {}", png.string());
+  }
+  // A cell plan with an unsolved leg cannot run as written: plan.json says so and carries no
+  // programs; exit 3 (a script can tell it from a failure) unless --allow-incomplete.
+  if (const std::string why = plan.incomplete_reason(); !why.empty()) {
+    if (!settings.allow_incomplete) {
+      std::fputs(("sightline: error: " + with_file(mesh_path, why) +
+                  " (--allow-incomplete "
+                  "accepts it)\n")
+                     .c_str(),
+                 stderr);
+      return 3;
+    }
+    print_warning(with_file(mesh_path, why));
   }
   return 0;
 }

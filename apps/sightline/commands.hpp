@@ -58,6 +58,8 @@ struct PlanCommandOptions {
   std::size_t tour_rounds = TourOptions{}.max_no_improve;
   std::size_t path_iterations = motion::PathPlannerOptions{}.max_iterations;
   bool certify = false;
+  bool require_coverage = false;  ///< an unattainable --coverage is an error
+  bool allow_incomplete = false;  ///< exit 0 for a cell plan with an unsolved leg
   std::string certify_time = "60s";
   std::string certify_method = "branch-and-bound";
   std::string cell;  ///< "" = no robot cell; else a bundled name or a cell YAML file

@@ -1,5 +1,6 @@
 // sightline: the command line. Parsing only (CLI11 lives in this one translation unit); the work
 // is in commands.cpp and the library.
+#include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
 #include <charconv>
@@ -165,7 +166,14 @@ int main(int argc, char** argv) {
                        "Tour: wall-clock safety cap (t_rtsp); if it binds, the plan depends on "
                        "the machine");
   plan_cmd->add_flag("--certify", plan.certify,
-                     "Also solve the set cover exactly (CBC) and report the optimum or its bound");
+                     "Also solve the set cover exactly (the exact branch and bound, or CBC with "
+                     "--certify-method integer-program) and report the optimum or its bound");
+  plan_cmd->add_flag("--require-coverage", plan.require_coverage,
+                     "A --coverage no pose attains is an error (default: plan to the best "
+                     "achievable coverage, warn, and record target_met false)");
+  plan_cmd->add_flag("--allow-incomplete", plan.allow_incomplete,
+                     "Exit 0 for a cell plan with a path leg RRT-Connect could not solve "
+                     "(default: plan.json marked incomplete, no programs, exit 3)");
   plan_cmd->add_option("--certify-time", plan.certify_time, "Time limit of the exact set cover");
   plan_cmd
       ->add_option("--certify-method", plan.certify_method,
@@ -252,7 +260,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sightline: interrupted; nothing was written\n");
     return 130;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sightline: error: %s\n", e.what());
+    // One printable line whatever the message holds (bytes from a corrupt file are quoted by
+    // the readers already; this is the last guard).
+    std::string line;
+    for (const char ch : std::string(e.what())) {
+      const auto b = static_cast<unsigned char>(ch);
+      line += (b < 0x20 || b == 0x7f) ? fmt::format("\\x{:02x}", b) : std::string(1, ch);
+    }
+    std::fprintf(stderr, "sightline: error: %s\n", line.c_str());
     return 1;
   }
   return 0;

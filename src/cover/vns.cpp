@@ -376,6 +376,7 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
   const Deadline cap(options.time_limit);
   const std::size_t m = a.num_points();
   SetCoverResult result;
+  result.target = options.coverage_target;
   result.required = required_points(options.coverage_target, m);
   std::size_t coverable = 0;
   {
@@ -383,6 +384,13 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
     for (std::uint32_t r : a.row_indices()) coverable += seen[r] == 0, seen[r] = 1;
   }
   result.best_achievable = m == 0 ? 0.0 : static_cast<double>(coverable) / static_cast<double>(m);
+  if (result.required > coverable && options.fall_back_to_achievable) {
+    // Out of reach: the fewest views covering every coverable point (required_points of this
+    // fraction is exactly `coverable`).
+    result.target_met = false;
+    result.target = result.best_achievable;
+    result.required = coverable;
+  }
   const auto finish = [&](std::vector<std::size_t> views) {
     result.views = std::move(views);
     result.covered_points = covered_by(a, result.views);
@@ -391,6 +399,7 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   };
   if (result.required > coverable) {
+    result.target_met = false;
     result.stop = CoverStop::kInfeasible;
     finish(greedy_set_cover(a).views);
     return result;
@@ -404,7 +413,7 @@ SetCoverResult vns_set_cover(const VisibilityMatrix& a, const SetCoverOptions& o
   // 1. The plain greedy is the first incumbent; the budgeted branch and bound tries to refute one
   //    view fewer (and finds smaller sets on the way when they exist).
   const GreedyCoverResult greedy =
-      greedy_set_cover(a, std::numeric_limits<std::size_t>::max(), options.coverage_target);
+      greedy_set_cover(a, std::numeric_limits<std::size_t>::max(), result.target);
   result.greedy_views = greedy.views.size();
   std::size_t dominated = 0;
   const BitProblem p = detail::reduce(a, result.required, dominated);

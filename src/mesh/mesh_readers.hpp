@@ -67,8 +67,9 @@ inline bool parse_int(std::string_view tok, std::int64_t& out) {
   const auto [ptr, ec] = std::from_chars(tok.data(), last, out);
   if (ec == std::errc() && ptr == last) return true;
   double d = 0.0;
-  if (!parse_double(tok, d) || !(d == static_cast<double>(static_cast<std::int64_t>(d))) ||
-      std::abs(d) > 9.0e15) {
+  // The range check comes first: converting a double beyond int64 (or NaN) is undefined.
+  if (!parse_double(tok, d) || !(std::abs(d) <= 9.0e15) ||
+      d != static_cast<double>(static_cast<std::int64_t>(d))) {
     return false;
   }
   out = static_cast<std::int64_t>(d);

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "sightline/core/units.hpp"
@@ -48,6 +49,7 @@ json evaluation_json(const CoverageEvaluation& e) {
 
 json cover_json(const SetCoverResult& c) {
   return json{{"count", c.views.size()},        {"coverage", c.coverage},
+              {"target_met", c.target_met},     {"best_achievable", c.best_achievable},
               {"stop", to_string(c.stop)},      {"optimal", c.optimal()},
               {"lower_bound", c.lower_bound},   {"bound", to_string(c.bound)},
               {"bound_nodes", c.bound_nodes},   {"bound_exhausted", c.bound_exhausted},
@@ -213,6 +215,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
        {{"motion_seconds", cp.cycle.motion_seconds},
         {"capture_seconds", cp.cycle.capture_seconds},
         {"total_seconds", cp.cycle.total_seconds}}},
+      {"complete", cp.failed_legs == 0},
       {"programs", files},
       {"timings",
        {{"reachability", cp.reach_seconds},
@@ -278,6 +281,12 @@ std::string plan_document(const Part& part, const PartPlan& plan,
     doc["timings"]["selection"] = plan.selection->seconds;
   }
   doc["reproducible"] = reproducibility_json(plan);
+  // Whether the plan is what was asked for and can run as written (docs/plan-format.md).
+  const std::string incomplete = plan.incomplete_reason();
+  doc["status"] = {{"coverage_target", plan.settings.coverage},
+                   {"target_met", plan.target_met()},
+                   {"complete", incomplete.empty()},
+                   {"problem", incomplete}};
   return doc.dump(1) + "\n";
 }
 
@@ -285,10 +294,33 @@ std::string mesh_statistics_document(const MeshStatistics& stats) {
   return mesh_stats_json(stats).dump();
 }
 
+namespace {
+
+// The program files an earlier plan document at `plan_json` lists (none when there is no such
+// file, or it is not a sightline plan).
+std::vector<std::string> listed_programs(const std::filesystem::path& plan_json) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(plan_json, ec)) return {};
+  std::ifstream in(plan_json);
+  const json old = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  std::vector<std::string> files;
+  if (!old.is_object() || old.value("format", "") != "sightline-plan") return files;
+  const auto cell = old.find("cell");
+  if (cell == old.end() || !cell->is_object()) return files;
+  const auto programs = cell->find("programs");
+  if (programs == cell->end() || !programs->is_array()) return files;
+  for (const json& f : *programs)
+    if (f.is_string()) files.push_back(f.get<std::string>());
+  return files;
+}
+
+}  // namespace
+
 std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,
                                     const PartPlan& plan) {
   namespace fs = std::filesystem;
   io::check_output_path(plan_json);
+  const std::vector<std::string> earlier = listed_programs(plan_json);
   const fs::path dir = plan_json.has_parent_path() ? plan_json.parent_path() : fs::path(".");
   std::vector<std::string> files;
   if (plan.cell && plan.cell_plan && plan.cell_plan->failed_legs == 0) {
@@ -306,6 +338,19 @@ std::vector<std::string> write_plan(const std::filesystem::path& plan_json, cons
       files.push_back(f.string());
   }
   io::write_text_atomically(plan_json, plan_document(part, plan, files));
+  // Only after the new plan is in place: programs of the earlier plan that this one did not
+  // rewrite would disagree with it. Names are taken beside plan.json (the folder they were
+  // written to), whatever folder the earlier run was started from.
+  std::vector<fs::path> written;
+  for (const std::string& f : files) written.push_back(fs::path(f).filename());
+  for (const std::string& f : earlier) {
+    const fs::path name = fs::path(f).filename();
+    if (name.empty() || name == plan_json.filename() ||
+        std::find(written.begin(), written.end(), name) != written.end())
+      continue;
+    std::error_code ec;
+    if (fs::is_regular_file(dir / name, ec)) fs::remove(dir / name, ec);
+  }
   return files;
 }
 

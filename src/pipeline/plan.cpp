@@ -109,6 +109,7 @@ SetCoverOptions cover_options(const PlanSettings& s) {
   o.max_no_improve = s.scp_rounds;
   o.bound_nodes = s.bound_nodes;
   o.time_limit = s.scp_time;
+  o.fall_back_to_achievable = !s.require_coverage;
   return o;
 }
 
@@ -264,10 +265,41 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
                   : std::string(),
         sel.tour.tour.cost, to_string(sel.tour.stop), sel.nearest_neighbour.cost));
   }
+  if (!out.target_met()) {
+    const SetCoverResult& c = out.cell_plan ? out.cell_plan->cover : out.selection->cover;
+    control.warn(with_file(
+        part.name(),
+        fmt::format("the coverage target {:.1f} % is out of reach ({}); planned to the best "
+                    "achievable {:.2f} % (--require-coverage makes this an error)",
+                    100 * settings.coverage,
+                    out.cell_plan ? "the reachable viewpoints together cover no more"
+                                  : "the simulated viewpoints together cover no more",
+                    100 * c.coverage)));
+  }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
 }  // namespace
+
+bool PartPlan::target_met() const {
+  if (cell_plan) return cell_plan->cover.target_met;
+  if (selection) return selection->cover.target_met;
+  return true;
+}
+
+std::string PartPlan::incomplete_reason() const {
+  if (!cell_plan || cell_plan->failed_legs == 0) return {};
+  std::string legs;
+  for (std::size_t l = 0; l < cell_plan->legs.size(); ++l) {
+    if (cell_plan->legs[l].valid) continue;
+    legs += (legs.empty() ? "" : ", ") + std::to_string(l);
+  }
+  return fmt::format(
+      "incomplete plan: {} of {} path legs have no collision-free path (legs {}; see cell.paths "
+      "in plan.json); no robot programs written, and the cycle time times those legs as "
+      "straight moves",
+      cell_plan->failed_legs, cell_plan->legs.size(), legs);
+}
 
 }  // namespace sightline

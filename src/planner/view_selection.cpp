@@ -32,11 +32,12 @@ ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& 
         "together cover {:.2f} % of the surface (lower --coverage)",
         100 * co.coverage_target, candidates.views.size(), 100 * out.cover.best_achievable));
   }
+  // Against the target searched for (the best achievable one when the asked one is out of reach).
   out.greedy = greedy_set_cover(candidates.visibility, std::numeric_limits<std::size_t>::max(),
-                                co.coverage_target);
+                                out.cover.target);
   if (options.certify) {
     ExactCoverOptions eo;
-    eo.coverage_target = co.coverage_target;
+    eo.coverage_target = out.cover.target;
     eo.time_limit = options.certify_time_limit;
     eo.method = options.certify_method;
     eo.threads = options.threads;

@@ -224,7 +224,20 @@ TEST(SetCover, ExactAndVnsAgainstBruteForce) {
       ++infeasible;
       EXPECT_EQ(vns.stop, CoverStop::kInfeasible) << s;
       EXPECT_FALSE(vns.feasible());
+      EXPECT_FALSE(vns.target_met);
       EXPECT_LT(vns.best_achievable, target);
+      // Falling back: the fewest views covering every coverable point (brute force at the
+      // coverable count), target_met false.
+      const std::size_t coverable = covered_by_mask(a, (1u << a.num_views()) - 1);
+      const BruteForce all = brute_force(a, coverable);
+      vo.fall_back_to_achievable = true;
+      const auto fb = vns_set_cover(a, vo);
+      EXPECT_TRUE(fb.feasible()) << s;
+      EXPECT_FALSE(fb.target_met) << s;
+      EXPECT_EQ(fb.covered_points, coverable) << s;
+      EXPECT_DOUBLE_EQ(fb.target, fb.best_achievable);
+      EXPECT_GE(static_cast<int>(fb.views.size()), all.min_views) << s;
+      if (fb.optimal()) EXPECT_EQ(static_cast<int>(fb.views.size()), all.min_views) << s;
       continue;
     }
     ++feasible;

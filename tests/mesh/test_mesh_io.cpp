@@ -559,6 +559,11 @@ TEST_F(MeshIo, BadInputThrowsOneLineErrorNamingTheFile) {
       {"noformat.ply", "ply\nelement vertex 0\nend_header\n", "no format"},
       {"junk.stl", "solid x\n facet normal 0 0 1\n outer loop\n junk\n", "expected 'vertex'"},
       {"nooff.off", "COLOR\n1 1 1\n", "not an OFF"},
+      // Found by fuzzing: a count beyond int64 was converted before its range was checked (UB).
+      {"huge_count.ply", "ply\nformat ascii 1.0\nelement vertex 1e300\nend_header\n",
+       "bad element line"},
+      {"huge_count.off", "OFF\n1e300 1 0\n", "bad count"},
+      {"huge_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 1e300\n", "bad face index"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);

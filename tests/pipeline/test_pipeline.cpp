@@ -226,6 +226,54 @@ TEST(WritePlan, RefusesAMissingFolderAndWritesAtomically) {
   fs::remove_all(dir);
 }
 
+// A closed vessel: a sphere of radius 30 mm sealed inside one of 60 mm. The inner surface (20 % of
+// the area) is never seen from outside, so a 90 % target is out of reach: the plan covers every
+// coverable point instead (the union of all candidates), warns, and says target_met false; with
+// require_coverage it is an error.
+TEST(PlanPart, UnreachableTargetPlansTheBestAchievableCoverage) {
+  TriangleMesh vessel = shapes::sphere(0.06, 3);
+  TriangleMesh inner = shapes::sphere(0.03, 3);
+  vessel.append(inner);
+  vessel.transform(1000.0, Vec3::Zero());
+  const Part part = Part::from_mesh(vessel, coarse(), "vessel");
+  PlanSettings s;
+  s.refine_steps = 0;
+  s.coverage = 0.9;
+  std::vector<std::string> warnings;
+  RunControl control;
+  control.warning = [&](const std::string& w) { warnings.push_back(w); };
+  const PartPlan plan = plan_part(part, s, control);
+  ASSERT_TRUE(plan.selection);
+  const SetCoverResult& c = plan.selection->cover;
+  EXPECT_FALSE(plan.target_met());
+  EXPECT_FALSE(c.target_met);
+  EXPECT_LT(c.best_achievable, 0.8 + 0.01);  // the inner sphere's share is never seen
+  EXPECT_GT(c.best_achievable, 0.5);
+  // Everything coverable is covered: the union of all candidates.
+  EXPECT_DOUBLE_EQ(c.coverage, plan.views.candidates.visibility.total_coverage());
+  EXPECT_DOUBLE_EQ(c.coverage, c.best_achievable);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("vessel: the coverage target 90.0 % is out of reach"),
+            std::string::npos)
+      << warnings[0];
+  const auto j = nlohmann::json::parse(plan_document(part, plan));
+  EXPECT_FALSE(j["status"]["target_met"].get<bool>());
+  EXPECT_TRUE(j["status"]["complete"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["status"]["coverage_target"].get<double>(), 0.9);
+  EXPECT_DOUBLE_EQ(j["selected"]["best_achievable"].get<double>(), c.best_achievable);
+  // Scripts that want an error get one, naming the part and the achievable coverage.
+  s.require_coverage = true;
+  try {
+    (void)plan_part(part, s);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("vessel: no plan: the coverage target 90.0 % cannot be met"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
 // The programs follow the cell plan they come from: the scanner arm first, one waypoint per path
 // waypoint with that robot's six joints, a capture at the end of every leg but the last, and the
 // times of the cycle-time model.
@@ -280,6 +328,48 @@ TEST(RobotPrograms, FollowTheCellPlan) {
 
 // A cancelled token stops a long plan promptly with Cancelled (the plan of a 480 mm cup at 1 mm
 // takes several seconds; it is cancelled 0.3 s into the planning).
+// A plan whose leg has no collision-free path cannot run as written: it is written without robot
+// programs and marked incomplete, and the programs an earlier complete plan wrote at the same path
+// are removed (they would disagree with it); files it did not write stay.
+TEST(WritePlan, AnIncompleteCellPlanLeavesNoProgramsThatDisagree) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.cell = "abb-dual";
+  s.refine_steps = 0;
+  const PartPlan plan = plan_part(part, s);
+  ASSERT_TRUE(plan.cell_plan);
+  ASSERT_EQ(plan.cell_plan->failed_legs, 0u);
+  EXPECT_EQ(plan.incomplete_reason(), "");
+  const fs::path dir = temp_dir("incomplete");
+  std::ofstream(dir / "notes.txt") << "mine";
+  const std::vector<std::string> files = write_plan(dir / "plan.json", part, plan);
+  ASSERT_FALSE(files.empty());
+  for (const auto& f : files) EXPECT_TRUE(fs::exists(f)) << f;
+
+  PartPlan broken = plan;  // leg 1 found no path
+  broken.cell_plan->legs[1].valid = false;
+  broken.cell_plan->failed_legs = 1;
+  EXPECT_NE(
+      broken.incomplete_reason().find("1 of " + std::to_string(broken.cell_plan->legs.size()) +
+                                      " path legs have no collision-free path (legs 1;"),
+      std::string::npos)
+      << broken.incomplete_reason();
+  EXPECT_TRUE(write_plan(dir / "plan.json", part, broken).empty());
+  for (const auto& f : files) EXPECT_FALSE(fs::exists(f)) << f;
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  std::ifstream in(dir / "plan.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["status"]["complete"].get<bool>());
+  EXPECT_FALSE(j["cell"]["complete"].get<bool>());
+  EXPECT_TRUE(j["cell"]["programs"].empty());
+  EXPECT_NE(j["status"]["problem"].get<std::string>().find("no robot programs written"),
+            std::string::npos);
+  std::size_t left = 0;
+  for (const auto& e : fs::directory_iterator(dir)) left += e.is_regular_file();
+  EXPECT_EQ(left, 2u);  // plan.json and notes.txt
+  fs::remove_all(dir);
+}
+
 TEST(PlanPart, CancelStopsAPlanPromptly) {
   const Part part = Part::from_mesh(cup_mm(4.0), coarse(1e-3), "big cup");
   CancelToken token;

@@ -77,6 +77,9 @@ struct SetCoverOptions {
   std::uint64_t seed = 0;
   int threads = 0;  ///< threads for the instances (0 = all); never changes the result
   const CancelToken* cancel = nullptr;  ///< polled every round (throws Cancelled)
+  /// When the target exceeds what all columns together cover: false = stop at once (kInfeasible);
+  /// true = search the fewest views covering everything coverable instead (target_met false).
+  bool fall_back_to_achievable = false;
 
   /// Empty if the options are usable, otherwise the problem in words.
   [[nodiscard]] std::string validate() const;
@@ -101,9 +104,11 @@ enum class CoverBound {
 struct SetCoverResult {
   std::vector<std::size_t> views;  ///< selected columns, in insertion order
   std::size_t covered_points = 0;
-  double coverage = 0.0;                       ///< covered fraction of all points
-  double best_achievable = 0.0;                ///< fraction covered by all columns together
-  std::size_t required = 0;                    ///< points the target asks for
+  double coverage = 0.0;         ///< covered fraction of all points
+  double best_achievable = 0.0;  ///< fraction covered by all columns together
+  double target = 0.0;           ///< the fraction searched for: coverage_target, or best_achievable
+  bool target_met = true;        ///< false: coverage_target was out of reach (see fall_back_...)
+  std::size_t required = 0;      ///< points the target asks for
   CoverStop stop = CoverStop::kNoImprovement;  ///< why the search stopped
   std::size_t lower_bound = 0;                 ///< proved: no fewer views reach the target
   CoverBound bound = CoverBound::kTrivial;

@@ -36,6 +36,14 @@ struct PlanSettings {
   double refine_tilt = 0.2617993877991494;              ///< --refine-tilt, rad (15 deg)
   int evaluation_views = 20;                            ///< --eval-views
   double coverage = 0.9;  ///< --coverage, eta_vis; 0 = no selection (evaluation only, no cell)
+  /// --require-coverage: a --coverage no pose (or no reachable pose) attains is an error ("no
+  /// plan"); by default the plan covers the best achievable coverage, warns, and records
+  /// target_met false.
+  bool require_coverage = false;
+  /// --allow-incomplete: a cell plan with a leg RRT-Connect could not solve is accepted (exit 0;
+  /// still no robot programs). By default the command line writes plan.json marked incomplete
+  /// and exits non-zero.
+  bool allow_incomplete = false;
   std::size_t scp_rounds = SetCoverOptions{}.max_no_improve;  ///< --scp-rounds
   std::uint64_t bound_nodes = SetCoverOptions{}.bound_nodes;  ///< --bound-nodes
   double scp_time = 10.0;  ///< --scp-time, s: safety cap of the set cover
@@ -67,6 +75,12 @@ struct PartPlan {
   std::optional<CellPlan> cell_plan;       ///< with a cell
   std::vector<io::RobotProgram> programs;  ///< with a cell: scanner arm first (T_ROB1)
   double seconds = 0;                      ///< wall time of plan_part
+
+  /// The coverage target was attained (false: planned to the best achievable, see warnings).
+  [[nodiscard]] bool target_met() const;
+  /// Empty when the plan can run as written, else why not (a cell leg without a collision-free
+  /// path: then no robot programs are written).
+  [[nodiscard]] std::string incomplete_reason() const;
 };
 
 /// Plans the part. Throws Error with the reason ("no plan: ...", naming the part) or Cancelled.
@@ -86,8 +100,10 @@ struct PartPlan {
 [[nodiscard]] std::string mesh_statistics_document(const MeshStatistics& stats);
 
 /// Writes the robot programs (with a cell, when every leg is valid) beside `plan_json` and then
-/// the plan document, each atomically; returns the program files. Throws Error naming the file
-/// when its folder does not exist or cannot be written.
+/// the plan document, each atomically; then removes the program files an earlier plan.json at
+/// that path listed and this plan did not write again, so no program disagrees with the plan.
+/// Returns the program files. Throws Error naming the file when its folder does not exist or
+/// cannot be written.
 std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,
                                     const PartPlan& plan);
 

@@ -55,8 +55,10 @@ struct CellPlan {
   double reach_seconds = 0, cover_seconds = 0, tour_seconds = 0, path_seconds = 0;
 };
 
-/// Throws Error "no plan: ..." when no candidate is reachable or the target cannot be met with
-/// the reachable ones (saying how many were unreachable and what coverage stays achievable).
+/// Throws Error "no plan: ..." when no candidate is reachable, or when the target cannot be met
+/// with the reachable ones and options.cover.fall_back_to_achievable is false (saying how many
+/// were unreachable and what coverage stays achievable); with it, the plan covers everything the
+/// reachable viewpoints cover (cover.target_met false).
 CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candidates,
                       const CellPlanOptions& options);
 

@@ -43,7 +43,9 @@ struct ViewSelection {
   double seconds = 0;
 };
 
-/// Throws Error when the target cannot be met (saying what coverage is achievable).
+/// When the target is out of reach: with options.cover.fall_back_to_achievable, the selection
+/// covers everything coverable (cover.target_met false); otherwise throws Error saying what
+/// coverage is achievable.
 ViewSelection select_views(const ViewCandidates& candidates, const BoundingBox& part_bounds,
                            const ViewSelectionOptions& options);
 

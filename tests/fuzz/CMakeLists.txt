@@ -1,0 +1,21 @@
+# libFuzzer harnesses, one per parser (scripts/fuzz.sh builds them with clang-14 in build/fuzz
+# with -DSIGHTLINE_BUILD_FUZZERS=ON; docs/hardening.md). Not part of the normal build.
+set(fuzz_link -fsanitize=fuzzer)
+function(sightline_add_fuzzer name source)
+  cmake_parse_arguments(ARG "" "EXT" "DEPS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_link_options(${name} PRIVATE ${fuzz_link})
+  target_compile_definitions(${name} PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(ARG_EXT)
+    target_compile_definitions(${name} PRIVATE SIGHTLINE_FUZZ_EXT="${ARG_EXT}")
+  endif()
+endfunction()
+
+foreach(fmt ply obj stl off)
+  sightline_add_fuzzer(fuzz_${fmt} fuzz_mesh.cpp EXT .${fmt} DEPS sightline_mesh)
+endforeach()
+sightline_add_fuzzer(fuzz_sensor_yaml fuzz_sensor_yaml.cpp DEPS sightline_sensor)
+sightline_add_fuzzer(fuzz_cell_yaml fuzz_cell_yaml.cpp DEPS sightline_robot sightline_mesh)
+sightline_add_fuzzer(fuzz_views_json fuzz_views_json.cpp DEPS sightline_io)
+sightline_add_fuzzer(fuzz_plan_json fuzz_plan_json.cpp DEPS sightline_viewer sightline_mesh)
