@@ -425,32 +425,61 @@ void CollisionWorld::allow_contact_pairs(const CollisionWorldOptions& options) {
                    s.objects[static_cast<std::size_t>(b)].get(), d.request, result);
       return result.isCollision();
     };
-    // (1) In contact at the zero pose (the robot's calibration pose, collision-free by
-    // construction): the meshes of the two links overlap where they are built together.
+    // Evidence per pair: contact at the zero pose (the robot's calibration pose, collision-free
+    // by construction) and in each of a few random within-limits configurations.
+    std::vector<ContactExemption> evidence(candidates.size());
     pose_robot(*this, s, r, Joints{});
-    std::vector<std::pair<int, int>> always;
-    for (const auto& [a, b] : candidates) {
-      if (touching(a, b)) {
-        stats_.allowed_contact += allow(a, b);
-      } else {
-        always.emplace_back(a, b);
-      }
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      evidence[c].pair = {candidates[c].first, candidates[c].second};
+      evidence[c].at_zero_pose = touching(candidates[c].first, candidates[c].second);
     }
-    // (2) In contact in every one of a few random within-limits configurations.
     Rng rng(derive_seed(options.seed, static_cast<std::uint64_t>(r)));
-    for (int k = 0; k < options.acm_random_configurations && !always.empty(); ++k) {
+    for (int k = 0; k < options.acm_random_configurations; ++k) {
       Joints q{};
       for (int a = 0; a < 6; ++a)
         q[a] = lim.lower[a] + uniform01(rng) * (lim.upper[a] - lim.lower[a]);
       pose_robot(*this, s, r, q);
-      std::vector<std::pair<int, int>> still;
-      for (const auto& [a, b] : always) {
-        if (touching(a, b)) still.emplace_back(a, b);
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        evidence[c].sampled += 1;
+        evidence[c].sampled_in_contact += touching(candidates[c].first, candidates[c].second);
       }
-      always.swap(still);
     }
-    if (options.acm_random_configurations > 0) {
-      for (const auto& [a, b] : always) stats_.allowed_contact += allow(a, b);
+    // A pair in contact at the zero pose is exempt only (1) if it stays in contact in every
+    // sampled configuration over the joint range (the meshes overlap where the links are built
+    // together, whatever the joints do), or (2) if it is a linkage: a mimic link (the IRB 6700's
+    // counterbalance piston) and the link driven by the joint it mimics, pinned together. Contact
+    // at the zero pose alone does not exempt a pair: it could hide a real wrist collision.
+    const auto& links = cell.robots[static_cast<std::size_t>(r)].model->links();
+    const auto link_of_body = [&](int body) {
+      for (std::size_t l = 0; l < lb.size(); ++l)
+        if (lb[l] == body) return l;
+      return lb.size();
+    };
+    const auto linkage = [&](std::size_t i, std::size_t j) {
+      const auto pinned = [&](const RobotLink& m, const RobotLink& driven) {
+        return m.mimic && !driven.mimic && driven.actuated == m.actuated && m.actuated >= 0;
+      };
+      return i < links.size() && j < links.size() &&
+             (pinned(links[i], links[j]) || pinned(links[j], links[i]));
+    };
+    for (ContactExemption& e : evidence) {
+      if (!e.at_zero_pose) continue;
+      e.name = pair_name(e.pair);
+      const bool always = e.sampled > 0 && e.sampled_in_contact == e.sampled;
+      e.linkage = linkage(link_of_body(e.pair.a), link_of_body(e.pair.b));
+      if (!always && !e.linkage) {
+        stats_.zero_pose_contacts_checked.push_back(std::move(e));
+        continue;
+      }
+      e.reason = always ? "in contact at the zero pose and in all " + std::to_string(e.sampled) +
+                              " sampled configurations"
+                        : "linkage (pinned): in contact at the zero pose and in " +
+                              std::to_string(e.sampled_in_contact) + " of " +
+                              std::to_string(e.sampled) + " sampled configurations";
+      if (allow(e.pair.a, e.pair.b)) {
+        ++stats_.allowed_contact;
+        stats_.contact_exemptions.push_back(std::move(e));
+      }
     }
   }
 }

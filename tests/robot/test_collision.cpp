@@ -2,6 +2,8 @@
 // dimensions in robots/README.md and the cell files) why it must or must not collide.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <numbers>
 
 #include "sightline/core/random.hpp"
@@ -57,6 +59,43 @@ TEST(Collision, AllowedCollisionMatrix) {
   EXPECT_FALSE(w.allowed(body(w, "part_arm/link_3"), body(w, "scanner_arm/link_3")));
   EXPECT_FALSE(w.allowed(body(w, "part_arm/link_2"), body(w, "floor")));
   EXPECT_FALSE(w.allowed(body(w, "part"), body(w, "part_arm/link_5")));
+}
+
+// Contact exemptions beyond adjacent links need evidence: contact at the zero pose AND either
+// contact over the whole sampled joint range, or a pinned linkage (the 6700's piston and link_2,
+// driven by the joint it mimics). In abb-dual exactly three pairs qualify; with no sampling the
+// wrist pair (4600 link_4/link_6) loses its exemption and is checked, the linkage keeps its own.
+TEST(Collision, ContactExemptionsNeedContactOverTheWholeRangeOrALinkage) {
+  const CollisionWorld w(dual());
+  std::map<std::string, ContactExemption> ex;
+  for (const auto& e : w.stats().contact_exemptions) ex[e.name] = e;
+  ASSERT_EQ(ex.size(), 3u);
+  EXPECT_EQ(w.stats().allowed_contact, 3);
+  EXPECT_TRUE(w.stats().zero_pose_contacts_checked.empty());
+  for (const auto& [name, e] : ex) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(e.at_zero_pose);
+    EXPECT_EQ(e.sampled, CollisionWorldOptions{}.acm_random_configurations);
+    EXPECT_TRUE(e.sampled_in_contact == e.sampled || e.linkage);
+    EXPECT_TRUE(w.allowed(e.pair.a, e.pair.b));
+    EXPECT_FALSE(e.reason.empty());
+  }
+  ASSERT_TRUE(ex.count("part_arm/link_4 / part_arm/link_6"));
+  EXPECT_EQ(ex["part_arm/link_4 / part_arm/link_6"].sampled_in_contact,
+            ex["part_arm/link_4 / part_arm/link_6"].sampled);
+  ASSERT_TRUE(ex.count("scanner_arm/link_2 / scanner_arm/piston"));
+  EXPECT_TRUE(ex["scanner_arm/link_2 / scanner_arm/piston"].linkage);
+  EXPECT_LT(ex["scanner_arm/link_2 / scanner_arm/piston"].sampled_in_contact,
+            ex["scanner_arm/link_2 / scanner_arm/piston"].sampled);  // pinned, not overlapping
+
+  CollisionWorldOptions none;
+  none.acm_random_configurations = 0;
+  const CollisionWorld unsampled(dual(), none);
+  EXPECT_FALSE(
+      unsampled.allowed(body(unsampled, "part_arm/link_4"), body(unsampled, "part_arm/link_6")));
+  EXPECT_TRUE(unsampled.allowed(body(unsampled, "scanner_arm/link_2"),
+                                body(unsampled, "scanner_arm/piston")));
+  EXPECT_EQ(unsampled.stats().zero_pose_contacts_checked.size(), 2u);  // link_4/6, link_1/piston
 }
 
 TEST(Collision, HomeOfAbbDualIsFree) {

@@ -31,10 +31,24 @@ struct CollisionPair {
 };
 
 struct CollisionWorldOptions {
-  int acm_random_configurations = 20;  // random within-limits configurations tested when
-                                       // building the allowed-collision matrix
+  int acm_random_configurations = 64;  // random within-limits configurations tested when
+                                       // building the allowed-collision matrix (>= 1 to exempt
+                                       // a pair as touching over the whole range)
   std::uint64_t seed = 7;              // for those configurations
   [[nodiscard]] std::string validate() const;
+};
+
+/// A same-robot link pair exempt from collision checks because it is in contact by construction,
+/// with the evidence: contact at the zero pose, and in how many of the sampled within-limits
+/// configurations (docs/cell.md, "Exemptions").
+struct ContactExemption {
+  CollisionPair pair;
+  std::string name;           // "robot/link_a / robot/link_b"
+  bool at_zero_pose = false;  // in contact at the zero pose
+  int sampled_in_contact = 0;
+  int sampled = 0;       // configurations sampled over the joint range
+  bool linkage = false;  // a mimic link and the link its mimicked joint drives (pinned together)
+  std::string reason;    // why it is exempt, in words
 };
 
 /// Statistics of the world's construction.
@@ -42,9 +56,13 @@ struct CollisionWorldStats {
   int bodies = 0;
   int triangles = 0;
   int allowed_adjacent = 0;  // parent-child link pairs
-  int allowed_contact = 0;   // same-robot link pairs in contact at the zero pose, or in every
-                             // random configuration (touching by construction)
+  int allowed_contact = 0;   // same-robot link pairs in contact at the zero pose and either in
+                             // every sampled configuration or a pinned linkage (docs/cell.md)
   int allowed_mounting = 0;  // part-flange, scanner-link_6, base-floor, part-turntable ...
+  std::vector<ContactExemption> contact_exemptions;  // the allowed_contact pairs, with evidence
+  /// Same-robot pairs in contact at the zero pose that are NOT exempt (neither always in contact
+  /// nor a linkage): checked like any pair, so such a robot collides with itself at zero.
+  std::vector<ContactExemption> zero_pose_contacts_checked;
 };
 
 class CollisionChecker;
