@@ -76,7 +76,7 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   std::vector<MeshLoadResult> meshes;
   for (const fs::path& file : files) {
     MeshLoadOptions mo;
-    mo.fit_length = parse_length(bench.fit);
+    mo.fit_length = flag_value("--fit", bench.fit, parse_length_mm);
     meshes.push_back(load_mesh(file, mo));
   }
 

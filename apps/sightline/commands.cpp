@@ -70,14 +70,26 @@ RunControl run_control(bool quiet, const CancelToken* cancel) {
   return control;
 }
 
+double parse_length_mm(const std::string& text) {
+  return parse_length(text);
+}
+
+double flag_value(const char* flag, const std::string& text, double (*parse)(const std::string&)) {
+  try {
+    return parse(text);
+  } catch (const Error& e) {
+    throw Error(std::string(flag) + " " + e.what());
+  }
+}
+
 PartSettings part_settings_of(const CommonOptions& c) {
   PartSettings s;
   s.units = c.units == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
-  s.fit_length = c.fit.empty() ? 0.0 : parse_length(c.fit);
+  s.fit_length = c.fit.empty() ? 0.0 : flag_value("--fit", c.fit, parse_length_mm);
   s.orient = c.orient;
   s.sensor = c.sensor;
-  s.delta_max = parse_length(c.delta);
-  s.theta_max = parse_angle(c.theta_max);
+  s.delta_max = flag_value("--delta", c.delta, parse_length_mm);
+  s.theta_max = flag_value("--theta-max", c.theta_max, parse_angle);
   s.seed = c.seed;
   s.threads = c.threads;
   if (auto why = s.validate(); !why.empty()) throw Error(why);
@@ -182,32 +194,32 @@ PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions
   s.method = parse_view_method(p.method);
   s.kappa = p.kappa;
   s.min_cov = p.min_cov;
-  if (!p.delta_d.empty()) s.delta_d = parse_length(p.delta_d);
-  if (!p.delta_beta.empty()) s.delta_beta = parse_angle(p.delta_beta);
+  if (!p.delta_d.empty()) s.delta_d = flag_value("--delta-d", p.delta_d, parse_length_mm);
+  if (!p.delta_beta.empty()) s.delta_beta = flag_value("--delta-beta", p.delta_beta, parse_angle);
   s.refine_steps = p.refine_steps;
   s.refine_starts = p.refine_starts;
   s.race_rounds = p.race_rounds;
   s.climb_rounds = p.climb_rounds;
-  s.depth_shift = parse_length(p.depth_shift);
-  s.refine_shift = parse_length(p.refine_shift);
-  s.refine_tilt = parse_angle(p.refine_tilt);
+  s.depth_shift = flag_value("--depth-shift", p.depth_shift, parse_length_mm);
+  s.refine_shift = flag_value("--refine-shift", p.refine_shift, parse_length_mm);
+  s.refine_tilt = flag_value("--refine-tilt", p.refine_tilt, parse_angle);
   s.evaluation_views = p.evaluation_views;
   s.coverage = p.coverage;
   s.scp_rounds = p.scp_rounds;
   s.bound_nodes = p.bound_nodes;
-  s.scp_time = parse_duration(p.scp_time);
+  s.scp_time = flag_value("--scp-time", p.scp_time, parse_duration);
   s.tour_rounds = p.tour_rounds;
-  s.tour_time = parse_duration(p.tour_time);
+  s.tour_time = flag_value("--tour-time", p.tour_time, parse_duration);
   s.certify = p.certify;
   s.require_coverage = p.require_coverage;
   s.allow_incomplete = p.allow_incomplete;
-  s.certify_time = parse_duration(p.certify_time);
+  s.certify_time = flag_value("--certify-time", p.certify_time, parse_duration);
   s.certify_method = p.certify_method == "integer-program" ? ExactCoverMethod::kIntegerProgram
                                                            : ExactCoverMethod::kBranchAndBound;
   s.cell = p.cell;
-  s.capture_time = parse_duration(p.capture_time);
+  s.capture_time = flag_value("--capture-time", p.capture_time, parse_duration);
   s.path_iterations = p.path_iterations;
-  s.path_time = parse_duration(p.path_time);
+  s.path_time = flag_value("--path-time", p.path_time, parse_duration);
   s.seed = common.seed;
   s.threads = common.threads;
   if (auto why = s.validate(); !why.empty()) throw Error(why);

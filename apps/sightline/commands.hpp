@@ -27,6 +27,9 @@ struct CommonOptions {
 /// Warnings go to stderr even with --quiet ("sightline: warning: ..."): they say what to check
 /// before trusting a result.
 void print_warning(const std::string& message);
+/// A unit-carrying flag's value ("--fit 200mm"); an unparsable one is an Error naming the flag.
+double flag_value(const char* flag, const std::string& text, double (*parse)(const std::string&));
+double parse_length_mm(const std::string& text);  ///< parse_length, bare numbers in mm
 /// Progress on stderr as "[sightline] ..." (none when quiet), warnings always, the cancel token.
 RunControl run_control(bool quiet, const CancelToken* cancel);
 

@@ -24,8 +24,9 @@ extern "C" void on_interrupt(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
-// --seed is an unsigned 64-bit integer, written as digits: no sign, no wrap-around, no clamping.
-const CLI::Validator kSeed(
+// Seeds and counts are unsigned 64-bit integers, written as digits: no sign, no wrap-around (CLI11
+// reads "-1" into a size_t as 2^64-1), no clamping.
+const CLI::Validator kUnsigned(
     [](std::string& text) -> std::string {
       std::uint64_t v = 0;
       const char* end = text.data() + text.size();
@@ -35,6 +36,7 @@ const CLI::Validator kSeed(
       return {};
     },
     "UINT64");
+const CLI::Validator& kSeed = kUnsigned;
 
 // Numbers with a lower bound; messages say the bound (CLI11's own print the largest double).
 CLI::Validator at_least(double low, bool strict) {
@@ -85,7 +87,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   // CLI11's errors on one line, like the library's.
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return std::string(e.what()) + " (sightline --help for usage)\n";
+    return std::string("sightline: error: ") + e.what() + " (sightline --help for usage)\n";
   });
   CommonOptions common;
 
@@ -152,9 +154,11 @@ int main(int argc, char** argv) {
                    "Set cover: VNS rounds without improvement per instance (l_max; the stop "
                    "rule, besides a proved optimum)")
       ->check(kPositive);
-  plan_cmd->add_option("--bound-nodes", plan.bound_nodes,
-                       "Set cover: branch-and-bound nodes per decision for the lower bound (0 = "
-                       "only the trivial bound)");
+  plan_cmd
+      ->add_option("--bound-nodes", plan.bound_nodes,
+                   "Set cover: branch-and-bound nodes per decision for the lower bound (0 = "
+                   "only the trivial bound)")
+      ->check(kUnsigned);
   plan_cmd->add_option("--scp-time", plan.scp_time,
                        "Set cover: wall-clock safety cap (t_scp); if it binds, the plan depends "
                        "on the machine (plan.json says so)");
@@ -240,6 +244,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cup", "sphere", "cavity-box", "deep-hole"}));
   example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
 
+  // A mistyped command is named as such (CLI11 would say "a subcommand is required").
+  std::string names;
+  bool known = false;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+    known = known || (argc > 1 && sub->get_name() == argv[1]);
+  }
+  if (argc > 1 && argv[1][0] != '-' && !known) {
+    std::fprintf(stderr, "sightline: error: unknown command '%s' (commands: %s)\n", argv[1],
+                 names.c_str());
+    return 1;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

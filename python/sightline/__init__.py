@@ -58,7 +58,10 @@ def _quantity(flag: str, value: Quantity, parse: Callable[[str], float]) -> floa
     if isinstance(value, bool):
         raise ValueError(f"{flag} must be a number or a string with a unit, got {value!r}")
     if isinstance(value, str):
-        return parse(value)
+        try:
+            return parse(value)
+        except ValueError as e:  # named as the command line names it: "--fit '5parsecs': ..."
+            raise ValueError(f"{flag} {e}") from None
     try:
         return float(value)
     except (TypeError, ValueError):
