@@ -8,6 +8,9 @@ robots:
   - name: scanner_arm
     urdf: ../robots/fanuc_m20ia/fanuc_m20ia.urdf
     opw: m20ia
+    # deg/s^2, ESTIMATES (ABB/KUKA/FANUC publish no axis accelerations; docs/motion.md):
+    # full speed (195, 175, 180, 360, 360, 550 deg/s) in 0.35 s on axes 1-3, 0.25 s on 4-6.
+    acceleration_deg: [560, 500, 510, 1440, 1440, 2200]
     # Soft limits (the controller's joint stroke limits, degrees): J2 <= 90 (the upper arm never
     # below horizontal) and J3 >= -100 (no overhead flip); without them RRT-Connect failed legs
     # into contorted configurations under the part (docs/cell.md).

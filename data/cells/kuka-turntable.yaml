@@ -9,6 +9,9 @@ robots:
   - name: scanner_arm
     urdf: ../robots/kuka_kr16_2/kuka_kr16_2.urdf
     opw: kr16_2
+    # deg/s^2, ESTIMATES (ABB/KUKA/FANUC publish no axis accelerations; docs/motion.md):
+    # full speed (156, 156, 156, 330, 330, 615 deg/s) in 0.35 s on axes 1-3, 0.25 s on 4-6.
+    acceleration_deg: [450, 450, 450, 1320, 1320, 2460]
     base: {position: [0, 0, 0], rpy_deg: [0, 0, 0]}
 scanner:
   robot: scanner_arm
@@ -19,6 +22,7 @@ part:
     pose: {position: [1.1, 0, 0.5], rpy_deg: [0, 0, 0]}   # the table top; turns about its z
     limits_deg: [-180, 180]
     speed_deg: 90
+    acceleration_deg: 180     # estimate: full speed in 0.5 s
     radius: 0.25
     thickness: 0.05
     T_table_part: {position: [0, 0, 0.1]}   # a 200 mm part centred 100 mm above the table top

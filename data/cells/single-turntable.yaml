@@ -6,6 +6,9 @@ robots:
   - name: scanner_arm
     urdf: ../robots/abb_irb6700_235_265/abb_irb6700_235_265.urdf
     opw: irb6700_235_265
+    # deg/s^2, ESTIMATES (ABB/KUKA/FANUC publish no axis accelerations; docs/motion.md):
+    # full speed (100, 90, 90, 170, 120, 190 deg/s) in 0.5 s on axes 1-3, 0.35 s on 4-6.
+    acceleration_deg: [200, 180, 180, 490, 340, 540]
     base: {position: [0, 0, 0], rpy_deg: [0, 0, 0]}
 scanner:
   robot: scanner_arm
@@ -16,6 +19,7 @@ part:
     pose: {position: [1.6, 0, 0.7], rpy_deg: [0, 0, 0]}   # the table top; turns about its z
     limits_deg: [-180, 180]
     speed_deg: 90
+    acceleration_deg: 180     # estimate: full speed in 0.5 s
     radius: 0.3
     thickness: 0.05
     T_table_part: {position: [0, 0, 0.1]}   # a 200 mm part centred 100 mm above the table top

@@ -289,9 +289,15 @@ double segment_time(const JointSpace& space, const std::vector<double>& a,
 
 CycleTime estimate_cycle_time(const JointSpace& space,
                               const std::vector<std::vector<std::vector<double>>>& legs,
-                              const TimingOptions& options,
-                              const std::vector<bool>& capture_at_end) {
+                              const TimingOptions& options, const std::vector<bool>& capture_at_end,
+                              const std::vector<bool>& stop_legs) {
   check(space, options);
+  if (!stop_legs.empty() && stop_legs.size() != legs.size()) {
+    throw Error("cycle time: stop_legs has " + std::to_string(stop_legs.size()) + " flags for " +
+                std::to_string(legs.size()) + " legs");
+  }
+  TimingOptions stopping = options;
+  stopping.blend = false;
   if (!capture_at_end.empty() && capture_at_end.size() != legs.size()) {
     throw Error("cycle time: capture_at_end has " + std::to_string(capture_at_end.size()) +
                 " flags for " + std::to_string(legs.size()) + " legs");
@@ -302,7 +308,8 @@ CycleTime estimate_cycle_time(const JointSpace& space,
   c.legs.reserve(legs.size());
   for (std::size_t l = 0; l < legs.size(); ++l) {
     LegTime leg;
-    leg.profile = time_leg(space, legs[l], options);
+    const bool stop = !stop_legs.empty() && stop_legs[l];
+    leg.profile = time_leg(space, legs[l], stop ? stopping : options);
     for (std::size_t i = 0; i + 1 < leg.profile.waypoint_times.size(); ++i)
       leg.segment_seconds.push_back(leg.profile.waypoint_times[i + 1] -
                                     leg.profile.waypoint_times[i]);

@@ -2,7 +2,9 @@
 #include "sightline/core/timer.hpp"
 
 #include <fmt/core.h>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "sightline/core/child_options.hpp"
@@ -72,7 +74,29 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   TourProblem problem;
   problem.home = to_vector(cell.home);
   const auto speeds = cell.axis_speeds();
-  problem.cost = axis_time_cost(to_vector(speeds));
+  motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), speeds};
+  plan.timing = options.timing;
+  if (options.cell_timing) {
+    plan.timing.max_acceleration = cell.axis_accelerations();
+    plan.timing.speed_fraction = cell.motion.speed_fraction;
+    plan.timing.acceleration_fraction = cell.motion.acceleration_fraction;
+    plan.timing.blend = cell.motion.blend;
+  }
+  if (auto why = plan.timing.validate(space.dimension()); !why.empty())
+    throw Error("cell plan: timing: " + why);
+  if (options.tour_speed_only || !plan.timing.accelerated()) {
+    problem.cost = axis_time_cost(to_vector(speeds));
+    plan.tour_cost_model = "speed only: max_j |dq_j| / v_j (full speed, instant acceleration)";
+  } else {
+    // The rest-to-rest time of the synchronised straight move under the timing model.
+    problem.cost = [space, timing = plan.timing](const Eigen::VectorXd& a,
+                                                 const Eigen::VectorXd& b) {
+      return motion::segment_time(space, std::vector<double>(a.data(), a.data() + a.size()),
+                                  std::vector<double>(b.data(), b.data() + b.size()), timing);
+    };
+    plan.tour_cost_model =
+        "the timing model's rest-to-rest synchronised straight move (trapezoid or triangle)";
+  }
   for (std::size_t c : plan.cover.views) {
     std::vector<Eigen::VectorXd> cluster;
     for (const auto& q : reach.viewpoints[plan.reachable_views[c]].configurations) {
@@ -93,7 +117,6 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
 
   // Joint paths between consecutive configurations, each re-validated densely.
   t0 = std::chrono::steady_clock::now();
-  motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), speeds};
   CollisionChecker checker = world.checker();
   CellConfiguration scratch(cell.home.size());
   const motion::StateValidity validity = [&](std::span<const double> q) {
@@ -133,7 +156,32 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     plan.legs.push_back(std::move(leg));
   }
   plan.path_seconds = seconds_since(t0);
-  plan.cycle = motion::estimate_cycle_time(space, leg_waypoints, options.timing, capture_at_end);
+  // The blends leave the validated polylines: check them at the planner's resolution (no axis
+  // moves more than `resolution` between checked states); a leg whose blend collides is timed,
+  // and programmed, stopping at every waypoint.
+  std::vector<bool> stop_legs(leg_waypoints.size(), false);
+  double fastest = 0.0;
+  for (double v : speeds) fastest = std::max(fastest, plan.timing.speed_fraction * v);
+  const double dt = options.paths.resolution / fastest;
+  for (std::size_t l = 0; l < leg_waypoints.size() && plan.timing.accelerated(); ++l) {
+    const motion::LegProfile leg = motion::time_leg(space, leg_waypoints[l], plan.timing);
+    for (std::size_t w = 1; w + 1 < leg.waypoints.size() && !stop_legs[l]; ++w) {
+      const double tau = leg.blend_seconds[w];
+      if (!(tau > 0)) continue;
+      const double t0 = leg.waypoint_times[w] - tau / 2;
+      const auto steps = static_cast<std::size_t>(std::ceil(tau / dt));
+      for (std::size_t i = 0; i <= steps; ++i) {
+        const auto s = motion::sample_leg(leg, t0 + tau * double(i) / double(steps));
+        if (!validity(s.position)) {
+          stop_legs[l] = true;
+          break;
+        }
+      }
+    }
+    plan.blend_collisions += stop_legs[l] ? 1 : 0;
+  }
+  plan.cycle =
+      motion::estimate_cycle_time(space, leg_waypoints, plan.timing, capture_at_end, stop_legs);
   return plan;
 }
 

@@ -70,6 +70,29 @@ std::vector<double> Cell::axis_speeds() const {
   return out;
 }
 
+std::vector<double> Cell::axis_accelerations() const {
+  std::vector<double> out;
+  for (const CellRobot& r : robots) {
+    for (int j = 0; j < 6; ++j) {
+      out.push_back(r.max_acceleration[j] > 0 ? r.max_acceleration[j]
+                                              : r.limits.max_speed[j] / kDefaultRampSeconds);
+    }
+  }
+  if (turntable_axis() >= 0) {
+    const Turntable& t = part.turntable;
+    out.push_back(t.max_acceleration > 0 ? t.max_acceleration : t.max_speed / kDefaultRampSeconds);
+  }
+  return out;
+}
+
+std::string CellMotion::validate() const {
+  if (!(speed_fraction > 0 && speed_fraction <= 1))
+    return "motion: speed_percent must be in (0, 100]";
+  if (!(acceleration_fraction > 0 && acceleration_fraction <= 1))
+    return "motion: acceleration_percent must be in (0, 100]";
+  return {};
+}
+
 bool Cell::within_limits(const CellConfiguration& q) const {
   if (static_cast<int>(q.size()) != num_axes()) return false;
   const auto lo = axis_lower(), hi = axis_upper();
@@ -153,6 +176,9 @@ std::string Cell::validate() const {
     if (r.model->dof() != 6) return "robot '" + r.name + "' does not have 6 axes";
     if (auto e = r.opw.validate(); !e.empty()) return "robot '" + r.name + "': " + e;
     if (auto e = r.limits.validate(); !e.empty()) return "robot '" + r.name + "': " + e;
+    for (double a : r.max_acceleration) {
+      if (!(a >= 0) || !std::isfinite(a)) return "robot '" + r.name + "': negative acceleration";
+    }
   }
   if (scanner.robot < 0 || scanner.robot >= n) return "the scanner is not mounted on a robot";
   if (!(scanner.box_size.array() >= 0).all()) return "the scanner box has a negative side";
@@ -164,6 +190,8 @@ std::string Cell::validate() const {
     const Turntable& t = part.turntable;
     if (!(t.lower <= t.upper)) return "turntable: lower limit above the upper limit";
     if (!(t.max_speed > 0)) return "turntable: speed must be > 0";
+    if (!(t.max_acceleration >= 0) || !std::isfinite(t.max_acceleration))
+      return "turntable: acceleration must be >= 0";
     if (!(t.radius >= 0 && t.thickness >= 0)) return "turntable: negative radius or thickness";
   }
   if (static_cast<int>(home.size()) != num_axes()) {
@@ -172,6 +200,7 @@ std::string Cell::validate() const {
   }
   if (!within_limits(home)) return "home is outside the joint limits";
   if (auto e = trigger.validate(); !e.empty()) return e;
+  if (auto e = motion.validate(); !e.empty()) return e;
   if (!(sampling.size.array() >= 0).all() || !sampling.size.allFinite()) {
     return "sampling: size must be finite and >= 0";
   }

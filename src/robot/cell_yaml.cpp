@@ -134,7 +134,8 @@ CellRobot read_robot(const Reader& rd, const YAML::Node& r, std::size_t i) {
     rd.fail(r, w + ": the URDF chain has " + std::to_string(cr.model->dof()) + " axes, not 6");
   cr.limits = cr.model->limits();
   for (const auto& kv : r) {
-    static const char* kRobotKeys[] = {"name", "urdf", "opw", "base", "limits_deg"};
+    static const char* kRobotKeys[] = {"name", "urdf",       "opw",
+                                       "base", "limits_deg", "acceleration_deg"};
     const std::string k = kv.first.as<std::string>();
     if (std::find(std::begin(kRobotKeys), std::end(kRobotKeys), k) == std::end(kRobotKeys))
       rd.fail(kv.first, w + ": unknown key '" + k + "'");
@@ -158,6 +159,15 @@ CellRobot read_robot(const Reader& rd, const YAML::Node& r, std::size_t i) {
       cr.limits.lower[a] = std::max(lo, cr.limits.lower[a]);
       cr.limits.upper[a] = std::min(hi, cr.limits.upper[a]);
     }
+  }
+  // Optional axis accelerations (deg/s^2, > 0); default max_speed / kDefaultRampSeconds.
+  if (const YAML::Node acc = r["acceleration_deg"]) {
+    const auto v = rd.numbers(acc, 6, w + ".acceleration_deg (deg/s^2, 6 axes)");
+    for (std::size_t a = 0; a < 6; ++a) {
+      if (!(v[a] > 0)) rd.fail(acc, w + ".acceleration_deg: values must be > 0 deg/s^2");
+      cr.max_acceleration[a] = deg2rad(v[a]);
+    }
+    cr.acceleration_given = true;
   }
   const YAML::Node opw = r["opw"];
   if (!opw) rd.fail(r, w + ": missing 'opw' (a preset name or the parameters)");
@@ -236,7 +246,9 @@ void read_part_mount(const Reader& rd, const YAML::Node& root, const RobotRef& r
   } else {
     cell.part.mount = PartMount::kTurntable;
     const YAML::Node t = pt["turntable"];
-    rd.only_keys(t, {"pose", "limits_deg", "speed_deg", "T_table_part", "radius", "thickness"},
+    rd.only_keys(t,
+                 {"pose", "limits_deg", "speed_deg", "acceleration_deg", "T_table_part", "radius",
+                  "thickness"},
                  "part.turntable");
     Turntable& tt = cell.part.turntable;
     tt.world_T_axis = rd.pose(t["pose"], "part.turntable.pose");
@@ -247,6 +259,12 @@ void read_part_mount(const Reader& rd, const YAML::Node& root, const RobotRef& r
     }
     if (t["speed_deg"])
       tt.max_speed = deg2rad(rd.number(t["speed_deg"], "part.turntable.speed_deg"));
+    if (t["acceleration_deg"]) {
+      tt.max_acceleration =
+          deg2rad(rd.number(t["acceleration_deg"], "part.turntable.acceleration_deg"));
+      if (!(tt.max_acceleration > 0))
+        rd.fail(t["acceleration_deg"], "part.turntable.acceleration_deg: must be > 0 deg/s^2");
+    }
     tt.table_T_part = rd.pose(t["T_table_part"], "part.turntable.T_table_part");
     if (t["radius"]) tt.radius = rd.number(t["radius"], "part.turntable.radius");
     if (t["thickness"]) tt.thickness = rd.number(t["thickness"], "part.turntable.thickness");
@@ -362,6 +380,26 @@ void read_controller(const Reader& rd, const YAML::Node& root, Cell& cell) {
     }
     if (auto e = tr.validate(); !e.empty()) rd.fail(t, e);
   }
+  if (const YAML::Node m = root["motion"]) {
+    if (!m.IsMap())
+      rd.fail(m, "motion: expected a map (speed_percent, acceleration_percent, blend)");
+    rd.only_keys(m, {"speed_percent", "acceleration_percent", "blend"}, "motion");
+    CellMotion& mo = cell.motion;
+    if (m["speed_percent"])
+      mo.speed_fraction = rd.number(m["speed_percent"], "motion.speed_percent") / 100;
+    if (m["acceleration_percent"]) {
+      mo.acceleration_fraction =
+          rd.number(m["acceleration_percent"], "motion.acceleration_percent") / 100;
+    }
+    if (m["blend"]) {
+      try {
+        mo.blend = m["blend"].as<bool>();
+      } catch (const YAML::Exception&) {
+        rd.fail(m["blend"], "motion.blend: expected true or false");
+      }
+    }
+    if (auto e = mo.validate(); !e.empty()) rd.fail(m, e);
+  }
 }
 
 }  // namespace
@@ -379,8 +417,9 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
   }
   if (!root.IsMap()) throw Error(with_file(path.string(), "expected a map at the top level"));
   for (const auto& kv : root) {
-    static const char* kKeys[] = {"name",      "robots",   "scanner",    "part",           "home",
-                                  "obstacles", "sampling", "controller", "capture_trigger"};
+    static const char* kKeys[] = {
+        "name",     "robots",     "scanner",         "part",  "home", "obstacles",
+        "sampling", "controller", "capture_trigger", "motion"};
     const std::string k = kv.first.as<std::string>();
     if (std::find(std::begin(kKeys), std::end(kKeys), k) == std::end(kKeys)) {
       rd.fail(kv.first, "unknown key '" + k + "'");

@@ -159,3 +159,48 @@ TEST(CellPlan, PublishedFkHoldsThroughTheKukaAndFanucCells) {
     }
   }
 }
+
+// The cell plan times its legs with the cell's accelerations, and the tour minimises the same
+// model's rest-to-rest move time (recomputed here leg by leg); the cycle lies between the
+// speed-only lower bound and stopping at every waypoint.
+TEST(CellPlan, TourAndCycleUseTheAccelerationModel) {
+  const test_data::Part tp = test_data::make_part(shapes::cup(0.06, 0.12, 0.004, 32), 0.004);
+  const SimulationScene scene(tp.points, *tp.caster);
+  ViewPlannerOptions vo;
+  vo.spec.delta_max = 0.004;
+  vo.refinement.steps = 0;
+  const ViewPlan views = plan_views(tp.mesh, scene, ScannerModel::gocator3520(), vo);
+  const Cell cell =
+      cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", tp.mesh);
+  const CollisionWorld world(cell);
+  CellPlanOptions co;
+  co.cover.coverage_target = 0.8;
+  co.cover.max_no_improve = 200;
+  co.tour.max_no_improve = 200;
+  const CellPlan plan = plan_in_cell(world, views.candidates, co);
+  ASSERT_EQ(plan.timing.max_acceleration, cell.axis_accelerations());
+  const motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), cell.axis_speeds()};
+  std::vector<CellConfiguration> stops{cell.home};
+  stops.insert(stops.end(), plan.configurations.begin(), plan.configurations.end());
+  stops.push_back(cell.home);
+  ASSERT_EQ(plan.tour.tour.leg_costs.size(), stops.size() - 1);
+  for (std::size_t k = 0; k + 1 < stops.size(); ++k) {
+    EXPECT_NEAR(plan.tour.tour.leg_costs[k],
+                motion::segment_time(space, stops[k], stops[k + 1], plan.timing), 1e-9);
+    // A straight leg is timed as the tour costed it.
+    if (plan.legs[k].path.straight_line) {
+      EXPECT_NEAR(plan.cycle.legs[k].motion_seconds, plan.tour.tour.leg_costs[k], 1e-9);
+    }
+  }
+  EXPECT_GE(plan.cycle.total_seconds, plan.cycle.lower_bound_seconds);
+  EXPECT_LE(plan.cycle.total_seconds, plan.cycle.stop_seconds + 1e-9);
+  EXPECT_GT(plan.cycle.total_seconds, plan.cycle.lower_bound_seconds + 0.1 * plan.legs.size());
+
+  // The speed-only options reproduce the earlier model exactly: cycle = its lower bound.
+  CellPlanOptions old = co;
+  old.cell_timing = false;
+  old.tour_speed_only = true;
+  const CellPlan before = plan_in_cell(world, views.candidates, old);
+  EXPECT_FALSE(before.timing.accelerated());
+  EXPECT_NEAR(before.cycle.total_seconds, before.cycle.lower_bound_seconds, 1e-12);
+}

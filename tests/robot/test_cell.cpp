@@ -304,3 +304,62 @@ TEST(Cell, ErrorsNameTheFileOnOneLine) {
   }
   std::filesystem::remove_all(dir);
 }
+
+// Accelerations and the motion options: as written (deg/s^2 -> rad/s^2), the documented default
+// max_speed / kDefaultRampSeconds where the YAML gives none, and errors naming the key.
+TEST(Cell, AccelerationsAndMotionOptions) {
+  const Cell abb = cell_by_name_or_file("abb-dual", kData, kPart);
+  const auto acc = abb.axis_accelerations();
+  ASSERT_EQ(acc.size(), 12u);
+  const double written[12] = {440, 440, 440, 830, 830, 1200, 200, 180, 180, 490, 340, 540};
+  for (int j = 0; j < 12; ++j) EXPECT_NEAR(acc[j], deg2rad(written[j]), 1e-12) << j;
+  EXPECT_TRUE(abb.robots[0].acceleration_given);
+  EXPECT_DOUBLE_EQ(abb.motion.speed_fraction, 1.0);
+  EXPECT_TRUE(abb.motion.blend);
+  const Cell kuka = cell_by_name_or_file("kuka-turntable", kData, kPart);
+  EXPECT_NEAR(kuka.axis_accelerations()[6], deg2rad(180), 1e-12);  // the turntable
+
+  const auto dir = temp_dir();
+  const auto p = dir / "default.yaml";
+  std::ofstream(p) << yaml_cell("part: {table: {}}",
+                                "motion: {speed_percent: 50, acceleration_percent: 25, "
+                                "blend: false}");
+  const Cell d = load_cell(p, kPart);
+  EXPECT_FALSE(d.robots[0].acceleration_given);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(d.axis_accelerations()[j], d.axis_speeds()[j] / kDefaultRampSeconds, 1e-12);
+  }
+  EXPECT_DOUBLE_EQ(d.motion.speed_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(d.motion.acceleration_fraction, 0.25);
+  EXPECT_FALSE(d.motion.blend);
+
+  const auto u = (kData / "robots/abb_irb6700_235_265/abb_irb6700_235_265.urdf").string();
+  struct Case {
+    std::string name, text, expect;
+  };
+  const Case cases[] = {
+      {"acc5.yaml",
+       "robots:\n  - {name: arm, urdf: " + u +
+           ", opw: irb6700_235_265, acceleration_deg: [1, 2, 3, 4, 5]}\nscanner: {robot: arm}\n"
+           "part: {table: {}}\n",
+       "acceleration_deg"},
+      {"acc0.yaml",
+       "robots:\n  - {name: arm, urdf: " + u +
+           ", opw: irb6700_235_265, acceleration_deg: [1, 2, 0, 4, 5, 6]}\nscanner: {robot: arm}"
+           "\npart: {table: {}}\n",
+       "must be > 0"},
+      {"speed.yaml", yaml_cell("part: {table: {}}", "motion: {speed_percent: 120}"),
+       "speed_percent must be in (0, 100]"},
+      {"blend.yaml", yaml_cell("part: {table: {}}", "motion: {blend: maybe}"),
+       "motion.blend: expected true or false"},
+      {"mkey.yaml", yaml_cell("part: {table: {}}", "motion: {zone: z10}"), "unknown key 'zone'"},
+  };
+  for (const Case& c : cases) {
+    const auto f = dir / c.name;
+    std::ofstream(f) << c.text;
+    const std::string msg = error_of(f);
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    EXPECT_EQ(msg.rfind(f.string() + ": ", 0), 0u) << msg;
+  }
+  std::filesystem::remove_all(dir);
+}

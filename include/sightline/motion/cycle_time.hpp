@@ -129,10 +129,12 @@ struct CycleTime {
 
 /// Times each leg (a list of waypoints: the path to the next view) and adds a capture after each
 /// leg for which capture_at_end is true (empty capture_at_end = every leg ends with a capture).
-/// Throws sightline::Error on a wrong axis count, invalid options or capture_at_end size.
+/// `stop_legs[l]` true times leg l stopping at every waypoint (e.g. its blends collide; empty =
+/// none). Throws sightline::Error on a wrong axis count, invalid options or flag counts.
 [[nodiscard]] CycleTime estimate_cycle_time(
     const JointSpace& space, const std::vector<std::vector<std::vector<double>>>& legs,
-    const TimingOptions& options = {}, const std::vector<bool>& capture_at_end = {});
+    const TimingOptions& options = {}, const std::vector<bool>& capture_at_end = {},
+    const std::vector<bool>& stop_legs = {});
 
 /// One line naming the model and its parameters (for plan.json and reports).
 [[nodiscard]] std::string describe(const TimingOptions& options);

@@ -24,6 +24,14 @@ struct CellPlanOptions {
   TourOptions tour;                  ///< t_rtsp 10 s, g 2, k 4 (Table III)
   motion::PathPlannerOptions paths;  ///< resolution 0.01 rad, 5 s per leg
   motion::TimingOptions timing;      ///< 1 s capture per view
+  /// true: the timing model takes the cell's accelerations and `motion` (speed and acceleration
+  /// fractions, blending) over `timing`'s; false: `timing` as given (empty max_acceleration =
+  /// the speed-only lower bound).
+  bool cell_timing = true;
+  /// The tour's cost between configurations: false = the timing model's rest-to-rest move
+  /// (what the robot takes), true = the speed-only max_j |dq_j| / v_j (earlier versions; kept
+  /// for comparisons).
+  bool tour_speed_only = false;
   std::uint64_t seed = 1;
   int threads = 0;
   const CancelToken* cancel = nullptr;  ///< passed to every stage (throws Cancelled)
@@ -51,7 +59,10 @@ struct CellPlan {
   Tour nearest_neighbour;                         ///< baseline tour
   std::vector<CellLeg> legs;                      ///< home -> v1 -> ... -> vn -> home
   std::size_t failed_legs = 0;
+  motion::TimingOptions timing;  ///< the model the cycle was timed with
+  std::string tour_cost_model;   ///< what the tour minimised, in words
   motion::CycleTime cycle;
+  std::size_t blend_collisions = 0;  ///< legs timed stopping at every waypoint: a blend collided
   double reach_seconds = 0, cover_seconds = 0, tour_seconds = 0, path_seconds = 0;
 };
 

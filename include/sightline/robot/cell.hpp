@@ -30,6 +30,10 @@ struct CellRobot {
   OpwParameters opw;                        // analytic IK/FK; checked against the chain on load
   std::string opw_preset;                   // preset name, "" when given explicitly
   JointLimits limits;                       // from the URDF
+  // rad/s^2 per axis: YAML `acceleration_deg`; default max_speed / kDefaultRampSeconds. No
+  // vendor publishes these: the bundled values are estimates (docs/motion.md).
+  std::array<double, 6> max_acceleration{};
+  bool acceleration_given = false;  // true when the YAML gave acceleration_deg
   Iso3 world_T_base = Iso3::Identity();
 };
 
@@ -45,12 +49,26 @@ struct Turntable {
   double lower = -3.14159265358979;      // rad
   double upper = 3.14159265358979;       // rad
   double max_speed = 1.5707963267949;    // rad/s
+  double max_acceleration = 0.0;         // rad/s^2; 0 = max_speed / kDefaultRampSeconds
   Iso3 table_T_part = Iso3::Identity();  // the part on the table (table frame at angle 0 = axis)
   double radius = 0.0;                   // m, collision disc of the table (0 = none); its top
   double thickness = 0.0;                // face is the axis frame's z = 0 plane
 };
 
 enum class PartMount { kRobot, kTable, kTurntable };
+
+/// An axis without an acceleration in the cell data reaches its full speed in this time (s):
+/// acceleration = max_speed / kDefaultRampSeconds (an estimate, docs/motion.md).
+inline constexpr double kDefaultRampSeconds = 0.5;
+
+/// How the cell's programs move (YAML `motion`), and so what the timing model assumes.
+struct CellMotion {
+  double speed_fraction = 1.0;         // of every axis' max speed (program override), (0, 1]
+  double acceleration_fraction = 1.0;  // of every axis' acceleration, (0, 1]
+  bool blend = true;                   // zones at intermediate waypoints (false: fine at each)
+
+  [[nodiscard]] std::string validate() const;
+};
 
 struct PartHolder {
   PartMount mount = PartMount::kTable;
@@ -90,16 +108,18 @@ struct Cell {
   FlangeSampling sampling;
   io::ControllerFamily controller = io::ControllerFamily::kAbb;  // YAML `controller`, default abb
   io::CaptureTrigger trigger;  // YAML `capture_trigger`, defaults of io::CaptureTrigger
+  CellMotion motion;           // YAML `motion`
 
   [[nodiscard]] int num_axes() const;
   /// First axis of robot r in a CellConfiguration.
   [[nodiscard]] int axis_offset(int robot) const { return 6 * robot; }
   /// Index of the turntable axis, -1 if none.
   [[nodiscard]] int turntable_axis() const;
-  [[nodiscard]] std::vector<std::string> axis_names() const;  // "robot/joint_1", "turntable"
-  [[nodiscard]] std::vector<double> axis_lower() const;       // rad
-  [[nodiscard]] std::vector<double> axis_upper() const;       // rad
-  [[nodiscard]] std::vector<double> axis_speeds() const;      // rad/s (the tour's omega)
+  [[nodiscard]] std::vector<std::string> axis_names() const;     // "robot/joint_1", "turntable"
+  [[nodiscard]] std::vector<double> axis_lower() const;          // rad
+  [[nodiscard]] std::vector<double> axis_upper() const;          // rad
+  [[nodiscard]] std::vector<double> axis_speeds() const;         // rad/s (the tour's omega)
+  [[nodiscard]] std::vector<double> axis_accelerations() const;  // rad/s^2 (defaults applied)
   /// Whether every axis is within its limits (inclusive).
   [[nodiscard]] bool within_limits(const CellConfiguration& q) const;
 
