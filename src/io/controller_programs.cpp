@@ -61,6 +61,22 @@ void require(const std::string& prefix, const std::string& problem) {
   if (!problem.empty()) throw Error(prefix + problem);
 }
 
+}  // namespace
+
+int percent(double fraction) {
+  return static_cast<int>(std::clamp(std::lround(100.0 * fraction), 1L, 100L));
+}
+
+int krl_cptp_percent(double blend_axis) {
+  return static_cast<int>(std::clamp(std::lround(100.0 * rad2deg(blend_axis) / 90.0), 1L, 100L));
+}
+
+int tp_cnt(double corner_factor) {
+  return static_cast<int>(std::clamp(std::lround(100.0 * corner_factor), 1L, 100L));
+}
+
+namespace {
+
 // A valid program name from a file stem: [A-Za-z0-9_], starting with a letter, at most `max`.
 std::string program_name(const std::string& stem, std::size_t max, bool upper) {
   std::string s;
@@ -171,10 +187,18 @@ KrlProgram krl_program(const RobotProgram& p, const KrlOptions& o) {
   src << "INTERRUPT ON 3\n";
   src << "BAS (#INITMOV,0 )\n";
   src << "BAS (#VEL_PTP,100)\n";
-  for (int j = 1; j <= 6; ++j) src << "$VEL_AXIS[" << j << "]=" << o.axis_speed_percent << "\n";
-  for (std::size_t e = 1; e <= externals; ++e)
-    src << "$VEL_EXTAX[" << e << "]=" << o.axis_speed_percent << "\n";
-  if (o.approximation_percent > 0) src << "$APO.CPTP=" << o.approximation_percent << "\n";
+  // A timed program commands the model's speed and acceleration fractions.
+  const int vel = p.timed ? percent(p.speed_fraction) : o.axis_speed_percent;
+  for (int j = 1; j <= 6; ++j) src << "$VEL_AXIS[" << j << "]=" << vel << "\n";
+  for (std::size_t e = 1; e <= externals; ++e) src << "$VEL_EXTAX[" << e << "]=" << vel << "\n";
+  if (p.timed) {
+    const int acc = percent(p.acceleration_fraction);
+    for (int j = 1; j <= 6; ++j) src << "$ACC_AXIS[" << j << "]=" << acc << "\n";
+    for (std::size_t e = 1; e <= externals; ++e)
+      src << "$ACC_EXTAX[" << e << "]=" << acc << "\n";
+  } else if (o.approximation_percent > 0) {
+    src << "$APO.CPTP=" << o.approximation_percent << "\n";
+  }
   src << "PTP $AXIS_ACT\n";
   n = 0;
   std::size_t k = 0;
@@ -183,8 +207,12 @@ KrlProgram krl_program(const RobotProgram& p, const KrlOptions& o) {
     src << "; leg " << l << "\n";
     for (const auto& wp : p.legs[l]) {
       ++n;
-      const bool stop = wp.capture || n == total || o.approximation_percent == 0;
-      src << "PTP XP" << n << (stop ? "" : " C_PTP") << "\n";
+      const bool stop = wp.capture || n == total ||
+                        (p.timed ? wp.stop : o.approximation_percent == 0);
+      if (p.timed && !stop) src << "$APO.CPTP=" << krl_cptp_percent(wp.blend_axis) << "\n";
+      src << "PTP XP" << n << (stop ? "" : " C_PTP");
+      if (p.timed && wp.move_time > 0.0) src << " ; " << fixed(wp.move_time, 3) << " s";
+      src << "\n";
       if (!wp.capture) continue;
       src << "; capture " << k++ << "\n";
       src << "WAIT SEC " << number(t.settle) << "\n";
@@ -252,9 +280,13 @@ std::string tp_program(const RobotProgram& p, const TpOptions& o) {
   for (const auto& leg : p.legs) {
     for (const auto& wp : leg) {
       ++n;
-      const bool stop = wp.capture || n == total || o.cnt == 0;
-      mn.push_back("J P[" + std::to_string(n) + "] " + std::to_string(o.speed_percent) + "% " +
-                   (stop ? std::string("FINE") : "CNT" + std::to_string(o.cnt)) + "    ;");
+      const bool stop = wp.capture || n == total || (p.timed ? wp.stop : o.cnt == 0);
+      const int cnt = p.timed ? tp_cnt(wp.corner_factor) : o.cnt;
+      const int speed = p.timed ? percent(p.speed_fraction) : o.speed_percent;
+      mn.push_back("J P[" + std::to_string(n) + "] " + std::to_string(speed) + "% " +
+                   (stop ? std::string("FINE") : "CNT" + std::to_string(cnt)) +
+                   (p.timed ? " ACC" + std::to_string(percent(p.acceleration_fraction)) : "") +
+                   "    ;");
       if (!wp.capture) continue;
       mn.push_back("  ! capture " + std::to_string(k++) + " ;");
       std::snprintf(buf, sizeof buf, "  WAIT %6.2f(sec) ;", t.settle);

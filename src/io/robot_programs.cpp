@@ -1,8 +1,10 @@
 #include "sightline/io/robot_programs.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -19,6 +21,13 @@ std::string detail::problem_of(const RobotProgram& p, bool check_task_identifier
   if (!p.joint_names.empty() && p.joint_names.size() < 6)
     return p.task + " has " + std::to_string(p.joint_names.size()) + " joint names, expected 6+";
   if (p.lower.size() != p.upper.size()) return p.task + ": lower and upper ranges differ in size";
+  if (!(p.speed_fraction > 0.0 && p.speed_fraction <= 1.0) ||
+      !(p.acceleration_fraction > 0.0 && p.acceleration_fraction <= 1.0))
+    return p.task + ": speed and acceleration fractions must be in (0, 1]";
+  for (const ProgramSample& s : p.samples) {
+    if (s.joints.size() != 6 || !std::isfinite(s.time))
+      return p.task + ": a timed sample needs 6 joint values and a finite time";
+  }
   for (std::size_t l = 0; l < p.legs.size(); ++l) {
     for (std::size_t w = 0; w < p.legs[l].size(); ++w) {
       const ProgramWaypoint& wp = p.legs[l][w];
@@ -31,6 +40,10 @@ std::string detail::problem_of(const RobotProgram& p, bool check_task_identifier
         if (!std::isfinite(q)) return at + " has a non-finite joint value";
       }
       if (!std::isfinite(wp.time)) return at + " has a non-finite time";
+      for (double v : {wp.move_time, wp.tcp_speed, wp.orientation_speed, wp.external_speed,
+                       wp.corner_factor, wp.blend_axis, wp.blend_tcp}) {
+        if (!(v >= 0.0) || !std::isfinite(v)) return at + " has a negative or non-finite timing";
+      }
       if (wp.external.size() > 6) return at + " has more than 6 external axis values";
       for (double e : wp.external) {
         if (!std::isfinite(e)) return at + " has a non-finite external axis value";
@@ -53,6 +66,14 @@ std::string fixed6(double v) {
 
 std::string target_name(std::size_t leg, std::size_t wp) {
   return "sl_l" + std::to_string(leg) + "_w" + std::to_string(wp);
+}
+
+std::string speed_name(std::size_t leg, std::size_t wp) {
+  return "sl_v" + std::to_string(leg) + "_w" + std::to_string(wp);
+}
+
+std::string whole(double v) {
+  return detail::fixed(v, 0);
 }
 
 // One module; `tasks` empty = single arm (no synchronization).
@@ -88,7 +109,23 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
       s << "]];\n";
     }
   }
+  if (p.timed) {
+    s << "  ! Speed data per move: the timing model's peak tool0 speed (mm/s), reorientation "
+         "(deg/s) and external axis speed (deg/s), rounded up (docs/motion.md).\n";
+    for (std::size_t l = 0; l < p.legs.size(); ++l) {
+      for (std::size_t w = 0; w < p.legs[l].size(); ++w) {
+        if (!(p.legs[l][w].move_time > 0.0)) continue;
+        const auto v = rapid_speed_values(p.legs[l][w]);
+        s << "  CONST speeddata " << speed_name(l, w) << " := [" << whole(v[0]) << ","
+          << whole(v[1]) << "," << whole(v[2]) << "," << whole(v[3]) << "];\n";
+      }
+    }
+  }
   s << "\n  PROC " << o.proc << "()\n";
+  if (p.timed) {
+    s << "    AccSet " << whole(std::clamp(100.0 * p.acceleration_fraction, 1.0, 100.0))
+      << ", 100;\n";
+  }
   std::size_t k = 0;
   const std::size_t total = count_waypoints(p);
   std::size_t seen = 0;
@@ -97,9 +134,14 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
     for (std::size_t w = 0; w < p.legs[l].size(); ++w) {
       const ProgramWaypoint& wp = p.legs[l][w];
       ++seen;
-      const bool stop = wp.capture || seen == total;
-      s << "    MoveAbsJ " << target_name(l, w) << ", " << o.speed << ", "
-        << (stop ? std::string("fine") : o.zone) << ", " << o.tool << ";\n";
+      const bool stop = wp.capture || seen == total || (p.timed && wp.stop);
+      const bool timed_move = p.timed && wp.move_time > 0.0;
+      const std::string zone =
+          stop ? std::string("fine") : p.timed ? rapid_zone_at_most(1000 * wp.blend_tcp) : o.zone;
+      s << "    MoveAbsJ " << target_name(l, w) << ", "
+        << (timed_move ? speed_name(l, w) : o.speed) << ", " << zone << ", " << o.tool << ";";
+      if (timed_move) s << "  ! " << detail::fixed(wp.move_time, 3) << " s";
+      s << "\n";
       if (!wp.capture) continue;
       s << "    ! capture " << k << "\n";
       if (!tasks.empty()) s << "    WaitSyncTask sl_sync" << k << "_in, sl_tasks;\n";
@@ -121,6 +163,11 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
   return s.str();
 }
 
+constexpr std::pair<double, const char*> kZones[] = {
+    {1, "z1"},    {5, "z5"},    {10, "z10"},  {15, "z15"},  {20, "z20"},
+    {30, "z30"},  {40, "z40"},  {50, "z50"},  {60, "z60"},  {80, "z80"},
+    {100, "z100"}, {150, "z150"}, {200, "z200"}};
+
 void check_options(const RapidOptions& o) {
   if (auto p = o.validate(); !p.empty()) throw Error("RAPID export: " + p);
 }
@@ -137,6 +184,20 @@ std::string RapidOptions::validate() const {
     if (auto e = trigger.validate(); !e.empty()) return e;
   }
   return {};
+}
+
+std::string rapid_zone_at_most(double radius_mm) {
+  std::string zone = "z0";
+  for (const auto& [r, name] : kZones) {
+    if (r <= radius_mm) zone = name;
+  }
+  return zone;
+}
+
+std::array<double, 4> rapid_speed_values(const ProgramWaypoint& wp) {
+  const auto up = [](double v) { return std::max(1.0, std::ceil(v - 1e-9)); };
+  return {up(1000.0 * wp.tcp_speed), up(rad2deg(wp.orientation_speed)), 5000.0,
+          wp.external.empty() ? 1000.0 : up(rad2deg(wp.external_speed))};
 }
 
 std::string rapid_module(const RobotProgram& program, const RapidOptions& options) {
@@ -175,15 +236,28 @@ std::string trajectory_csv(const std::vector<RobotProgram>& programs) {
   s << "robot,time_s,leg,waypoint,capture,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg\n";
   for (const RobotProgram& p : programs) {
     if (auto problem = problem_of(p); !problem.empty()) throw Error("trajectory CSV: " + problem);
+    std::size_t next = 0;  // the next sample to write
+    const auto samples_before = [&](double t, std::size_t leg) {
+      for (; next < p.samples.size() && (p.samples[next].leg < leg ||
+                                         (p.samples[next].leg == leg && p.samples[next].time < t));
+           ++next) {
+        const ProgramSample& smp = p.samples[next];
+        s << p.task << "," << fixed6(smp.time) << "," << smp.leg << ",-1,0";
+        for (double q : smp.joints) s << "," << fixed6(rad2deg(q));
+        s << "\n";
+      }
+    };
     for (std::size_t l = 0; l < p.legs.size(); ++l) {
       for (std::size_t w = 0; w < p.legs[l].size(); ++w) {
         const ProgramWaypoint& wp = p.legs[l][w];
+        samples_before(wp.time, l);
         s << p.task << "," << fixed6(wp.time) << "," << l << "," << w << ","
           << (wp.capture ? 1 : 0);
         for (double q : wp.joints) s << "," << fixed6(rad2deg(q));
         s << "\n";
       }
     }
+    samples_before(std::numeric_limits<double>::infinity(), p.legs.size());
   }
   return s.str();
 }

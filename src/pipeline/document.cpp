@@ -166,6 +166,60 @@ json selection_json(const ViewSelection& s, const ViewCandidates& candidates) {
   return json{{"selected", std::move(doc)}, {"tour", std::move(tour)}};
 }
 
+// The cycle time with the model that produced it and what it assumes (docs/motion.md).
+json cycle_time_json(const Cell& cell, const CellPlan& cp) {
+  const motion::CycleTime& c = cp.cycle;
+  json legs = json::array();
+  for (const auto& l : c.legs) {
+    legs.push_back({{"motion_seconds", l.motion_seconds},
+                    {"capture_seconds", l.capture_seconds},
+                    {"lower_bound_seconds", l.lower_bound_seconds},
+                    {"stop_at_waypoints_seconds", l.stop_seconds},
+                    {"segment_seconds", l.segment_seconds},
+                    {"corner_factors", l.profile.corner_factor},
+                    {"blended", l.profile.blended}});
+  }
+  json accelerations = json::array();
+  for (double a : cp.timing.max_acceleration) accelerations.push_back(rad2deg(a));
+  json speeds = json::array();
+  for (double v : cell.axis_speeds()) speeds.push_back(rad2deg(v));
+  json estimated = json::array();
+  for (const auto& r : cell.robots) {
+    if (!r.acceleration_given) estimated.push_back(r.name);
+  }
+  json assumptions = json::array(
+      {"axis speeds: the URDF maxima (the vendors' data sheets), axis_speeds_deg_s",
+       "axis accelerations: the cell data, axis_accelerations_deg_s2; ESTIMATES (no vendor "
+       "publishes them); robots without acceleration_deg in the cell use max_speed / 0.5 s",
+       "all axes of a segment move in proportion (synchronised), each within its speed and "
+       "acceleration; no jerk limit, no payload- or pose-dependent dynamics",
+       "every leg starts and ends at rest (fine at each capture); waypoints inside a leg are "
+       "passed through parabolic blends (RAPID zones, KRL C_PTP, TP CNT), checked for "
+       "collisions; a leg whose blend collides stops at every waypoint",
+       "each capture dwells capture_seconds / captures: the trigger's settle, then its wait "
+       "after the pulse (a done_input wait is not modelled)",
+       "lower_bound_seconds: the earlier speed-only model (every segment at full speed, instant "
+       "acceleration); the robot cannot be faster"});
+  return json{{"motion_seconds", c.motion_seconds},
+              {"capture_seconds", c.capture_seconds},
+              {"total_seconds", c.total_seconds},
+              {"lower_bound_seconds", c.lower_bound_seconds},
+              {"stop_at_waypoints_seconds", c.stop_seconds},
+              {"captures", c.captures},
+              {"model", motion::describe(cp.timing)},
+              {"speed_fraction", cp.timing.speed_fraction},
+              {"acceleration_fraction", cp.timing.acceleration_fraction},
+              {"blend", cp.timing.blend},
+              {"axis_speeds_deg_s", std::move(speeds)},
+              {"axis_accelerations_deg_s2", std::move(accelerations)},
+              {"accelerations_defaulted", std::move(estimated)},
+              {"blended_waypoints", c.blended_waypoints},
+              {"blend_collisions", cp.blend_collisions},
+              {"tour_cost_model", cp.tour_cost_model},
+              {"assumptions", std::move(assumptions)},
+              {"legs", std::move(legs)}};
+}
+
 json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::string>& files) {
   json legs = json::array();
   bool paths_capped = false;
@@ -193,6 +247,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   tour["seconds"] = cp.tour.tour.cost;
   tour["leg_seconds"] = cp.tour.tour.leg_costs;
   tour["nearest_neighbour_seconds"] = cp.nearest_neighbour.cost;
+  tour["cost_model"] = cp.tour_cost_model;
   return json{
       {"name", cell.name},
       {"source", cell.source.string()},
@@ -208,10 +263,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
       {"tour", std::move(tour)},
       {"paths",
        {{"legs", std::move(legs)}, {"failed", cp.failed_legs}, {"time_capped", paths_capped}}},
-      {"cycle_time",
-       {{"motion_seconds", cp.cycle.motion_seconds},
-        {"capture_seconds", cp.cycle.capture_seconds},
-        {"total_seconds", cp.cycle.total_seconds}}},
+      {"cycle_time", cycle_time_json(cell, cp)},
       {"programs", files},
       {"timings",
        {{"reachability", cp.reach_seconds},

@@ -131,6 +131,35 @@ Cell load_cell(const PlanSettings& s, const TriangleMesh& part) {
 
 }  // namespace
 
+namespace {
+
+// Peak tool0 speed (m/s), reorientation speed (rad/s) and external axis speed (rad/s) of robot
+// `r` over [t0, t1] of a timed leg: central differences (h = 0.1 ms) at 41 instants.
+struct Peaks {
+  double tcp = 0, ori = 0, ext = 0;
+};
+Peaks peak_speeds(const Cell& cell, int r, const motion::LegProfile& leg, double t0, double t1) {
+  Peaks p;
+  constexpr int kSteps = 40;
+  constexpr double h = 1e-4;
+  const int table = cell.turntable_axis();
+  for (int i = 0; i <= kSteps; ++i) {
+    const double t = t0 + (t1 - t0) * i / kSteps;
+    const double a = std::max(0.0, t - h), b = std::min(leg.seconds, t + h);
+    if (!(b > a)) continue;
+    const auto sa = motion::sample_leg(leg, a), sb = motion::sample_leg(leg, b);
+    const Iso3 fa = cell.world_T_tool0(sa.position, r), fb = cell.world_T_tool0(sb.position, r);
+    p.tcp = std::max(p.tcp, (fb.translation() - fa.translation()).norm() / (b - a));
+    p.ori =
+        std::max(p.ori, Eigen::AngleAxisd(fa.linear().transpose() * fb.linear()).angle() / (b - a));
+    const auto s = motion::sample_leg(leg, t);
+    if (table >= 0) p.ext = std::max(p.ext, std::abs(s.velocity[std::size_t(table)]));
+  }
+  return p;
+}
+
+}  // namespace
+
 std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& cp) {
   std::vector<int> robots{cell.scanner.robot};  // the scanner arm first (T_ROB1)
   for (int r = 0; r < int(cell.robots.size()); ++r)
@@ -142,22 +171,69 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
     prog.robot = cell.robots[std::size_t(robots[t])].name;
     // Joint names and controller ranges (KRL/TP range checks, ROS trajectory).
     describe_program_axes(cell, robots[t], t == 0 && cell.turntable_axis() >= 0, prog);
+    // The timing model's moves, commanded by the programs (docs/motion.md).
+    prog.timed = cp.timing.accelerated();
+    prog.speed_fraction = cp.timing.speed_fraction;
+    prog.acceleration_fraction = cp.timing.acceleration_fraction;
+    const int off = cell.axis_offset(robots[t]);
+    const auto robot_part = [&](const std::vector<double>& q) {
+      return JointVector(q.begin() + off, q.begin() + off + 6);
+    };
     double clock = 0;
     for (std::size_t l = 0; l < cp.legs.size(); ++l) {
       const auto& waypoints =
           cp.legs[l].path.solved() ? cp.legs[l].path.waypoints : std::vector<std::vector<double>>{};
+      const motion::LegProfile& profile = cp.cycle.legs[l].profile;
+      const double leg_start = clock;
       std::vector<io::ProgramWaypoint> leg;
       for (std::size_t w = 0; w < waypoints.size(); ++w) {
         if (w > 0) clock += cp.cycle.legs[l].segment_seconds[w - 1];
         io::ProgramWaypoint wp;
-        const int off = cell.axis_offset(robots[t]);
-        wp.joints.assign(waypoints[w].begin() + off, waypoints[w].begin() + off + 6);
+        wp.joints = robot_part(waypoints[w]);
+        if (prog.timed && profile.waypoints.size() == waypoints.size()) {
+          wp.stop = !(profile.corner_factor[w] > 0.0);
+          wp.corner_factor = profile.corner_factor[w];
+          if (w > 0) {
+            wp.move_time = cp.cycle.legs[l].segment_seconds[w - 1];
+            const Peaks pk = peak_speeds(cell, robots[t], profile, profile.waypoint_times[w - 1],
+                                         profile.waypoint_times[w]);
+            wp.tcp_speed = pk.tcp;
+            wp.orientation_speed = pk.ori;
+            wp.external_speed = pk.ext;
+          }
+          if (!wp.stop) {
+            // The blend's reach from the corner: in axis space (all axes, as timed) and at
+            // this robot's tool0.
+            wp.blend_axis = motion::blend_reach(profile, w);
+            const double tau = profile.blend_seconds[w], tw = profile.waypoint_times[w];
+            const Vec3 corner = cell.world_T_tool0(waypoints[w], robots[t]).translation();
+            for (double te : {tw - tau / 2, tw + tau / 2}) {
+              const auto s = motion::sample_leg(profile, te);
+              wp.blend_tcp = std::max(
+                  wp.blend_tcp,
+                  (cell.world_T_tool0(s.position, robots[t]).translation() - corner).norm());
+            }
+          }
+        }
         wp.capture = (w + 1 == waypoints.size()) && l + 1 < cp.legs.size();
         if (t == 0 && cell.turntable_axis() >= 0) {  // the scanner task drives the turntable
           wp.external.push_back(waypoints[w][std::size_t(cell.turntable_axis())]);
         }
         wp.time = clock;
         leg.push_back(std::move(wp));
+      }
+      if (prog.timed && !leg.empty()) {
+        // Timed samples every 20 ms between the waypoints (the trajectory CSV).
+        for (const auto& s : motion::sample_leg_uniform(profile, 0.02)) {
+          if (s.time <= 0.0 || s.time >= profile.seconds) continue;
+          io::ProgramSample smp;
+          smp.time = leg_start + s.time;
+          smp.leg = prog.legs.size();
+          smp.joints = robot_part(s.position);
+          if (t == 0 && cell.turntable_axis() >= 0)
+            smp.external.push_back(s.position[std::size_t(cell.turntable_axis())]);
+          prog.samples.push_back(std::move(smp));
+        }
       }
       clock += cp.cycle.legs[l].capture_seconds;
       if (!leg.empty()) prog.legs.push_back(std::move(leg));
@@ -193,7 +269,19 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
   out.planner_options = planner_options(settings, control.cancel);
   out.planner_options.spec = part.spec();
   if (auto why = out.planner_options.validate(); !why.empty()) throw Error(why);
-  if (!settings.cell.empty()) out.cell = load_cell(settings, part.mesh());  // fail fast
+  if (!settings.cell.empty()) {
+    out.cell = load_cell(settings, part.mesh());  // fail fast
+    // The capture dwell the model assumes is what the programs wait: the trigger's settle, then
+    // the rest of --capture-time after the pulse (docs/motion.md).
+    io::CaptureTrigger& trigger = out.cell->trigger;
+    if (settings.capture_time < trigger.settle) {
+      throw Error(fmt::format(
+          "--capture-time {:g} s is shorter than the settle time {:g} s of cell '{}' (its "
+          "capture_trigger.settle_s)",
+          settings.capture_time, trigger.settle, settings.cell));
+    }
+    trigger.wait = settings.capture_time - trigger.settle;
+  }
 
   control.say(fmt::format("planning with {} ...", to_string(settings.method)));
   try {

@@ -5,6 +5,7 @@
 // deg(q3 - q2) (data/robots/README.md). Layout: docs/motion.md and docs/cell.md.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -42,6 +43,27 @@ struct ProgramWaypoint {
   std::vector<double> external;  // rad, external axes (e.g. a turntable) driven by this task:
                                  // degrees as RAPID eax_a.. (others 9E9) / KRL E1..; at most 6
   double time = 0.0;             // s from the program start (CSV and ROS trajectory only)
+  // What the timing model assumes for the move INTO this waypoint (RobotProgram::timed; 0 for
+  // the first waypoint of a leg, a null move):
+  double move_time = 0.0;          // s, corner time to corner time
+  double tcp_speed = 0.0;          // m/s, peak tool0 speed (RAPID speeddata v_tcp)
+  double orientation_speed = 0.0;  // rad/s, peak tool0 reorientation speed (v_ori)
+  double external_speed = 0.0;     // rad/s, peak external axis speed (v_reax)
+  // And at this waypoint: whether the motion stops (fine), and else its blend.
+  bool stop = true;
+  double corner_factor = 0.0;  // fraction of full speed kept through the corner (TP CNT)
+  double blend_axis = 0.0;     // rad, largest axis distance from the corner where the blend
+                               // begins or ends (KRL $APO.CPTP)
+  double blend_tcp = 0.0;      // m, tool0 distance from the corner where it begins or ends
+                               // (RAPID zonedata)
+};
+
+/// A timed sample of a program's motion (the trajectory CSV).
+struct ProgramSample {
+  double time = 0.0;             // s from the program start
+  std::size_t leg = 0;
+  JointVector joints;            // rad, 6 axes
+  std::vector<double> external;  // rad
 };
 
 /// One robot's program: a list of legs (e.g. the path to each view), each a list of waypoints.
@@ -54,7 +76,32 @@ struct RobotProgram {
   // range of the same axes in URDF radians (KRL and TP writers: a value outside is an error).
   std::vector<std::string> joint_names;
   std::vector<double> lower, upper;  // rad
+  // true: the waypoints carry the timing model's moves (move_time, speeds, stop and blends) and
+  // the writers command them (RAPID speeddata and zonedata per move, AccSet; KRL C_PTP with
+  // $APO.CPTP per corner, $VEL_AXIS / $ACC_AXIS; TP CNT per corner, speed %, ACC); false: the
+  // writers' fixed options (v500, z10, ...).
+  bool timed = false;
+  double speed_fraction = 1.0;         // of each axis' maximum speed the model assumed
+  double acceleration_fraction = 1.0;  // of each axis' acceleration the model assumed
+  std::vector<ProgramSample> samples;  // timed samples of the motion (CSV), may be empty
 };
+
+/// Percent of a fraction for the controllers' overrides: round(100 f) in 1..100.
+[[nodiscard]] int percent(double fraction);
+/// KRL $APO.CPTP of a blend beginning `blend_axis` rad from the corner: its percent of the
+/// default approximation distance $APO_DIS_PTP = 90 deg, in 1..100.
+[[nodiscard]] int krl_cptp_percent(double blend_axis);
+/// TP CNT of a corner passed at `corner_factor` of full speed: round(100 lambda) in 1..100.
+[[nodiscard]] int tp_cnt(double corner_factor);
+
+/// The largest standard RAPID zone (z0, z1, z5, z10, ... z200) whose TCP radius is at most
+/// `radius_mm` (z0 below 1 mm).
+[[nodiscard]] std::string rapid_zone_at_most(double radius_mm);
+
+/// RAPID speeddata values [v_tcp mm/s, v_ori deg/s, v_leax mm/s, v_reax deg/s] of a timed move:
+/// the model's peaks rounded up to whole units (at least 1), v_leax 5000 (no linear external
+/// axis), v_reax 1000 without an external axis.
+[[nodiscard]] std::array<double, 4> rapid_speed_values(const ProgramWaypoint& wp);
 
 struct RapidOptions {
   std::string speed = "v500";  // speeddata of every MoveAbsJ
@@ -80,7 +127,8 @@ struct RapidOptions {
     const std::vector<RobotProgram>& programs, const RapidOptions& options = {});
 
 /// CSV "robot,time_s,leg,waypoint,capture,j1_deg..j6_deg", one row per waypoint of every program
-/// (0-based leg and waypoint indices; robot = task name).
+/// (0-based leg and waypoint indices; robot = task name), and when a program has timed samples
+/// one row per sample between them (waypoint -1, capture 0), in time order per program.
 [[nodiscard]] std::string trajectory_csv(const std::vector<RobotProgram>& programs);
 
 /// Writes <dir>/<task>.mod per program (multimove if two or more, else single-arm) atomically;
