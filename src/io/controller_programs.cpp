@@ -194,8 +194,7 @@ KrlProgram krl_program(const RobotProgram& p, const KrlOptions& o) {
   if (p.timed) {
     const int acc = percent(p.acceleration_fraction);
     for (int j = 1; j <= 6; ++j) src << "$ACC_AXIS[" << j << "]=" << acc << "\n";
-    for (std::size_t e = 1; e <= externals; ++e)
-      src << "$ACC_EXTAX[" << e << "]=" << acc << "\n";
+    for (std::size_t e = 1; e <= externals; ++e) src << "$ACC_EXTAX[" << e << "]=" << acc << "\n";
   } else if (o.approximation_percent > 0) {
     src << "$APO.CPTP=" << o.approximation_percent << "\n";
   }
@@ -207,8 +206,8 @@ KrlProgram krl_program(const RobotProgram& p, const KrlOptions& o) {
     src << "; leg " << l << "\n";
     for (const auto& wp : p.legs[l]) {
       ++n;
-      const bool stop = wp.capture || n == total ||
-                        (p.timed ? wp.stop : o.approximation_percent == 0);
+      const bool stop =
+          wp.capture || n == total || (p.timed ? wp.stop : o.approximation_percent == 0);
       if (p.timed && !stop) src << "$APO.CPTP=" << krl_cptp_percent(wp.blend_axis) << "\n";
       src << "PTP XP" << n << (stop ? "" : " C_PTP");
       if (p.timed && wp.move_time > 0.0) src << " ; " << fixed(wp.move_time, 3) << " s";

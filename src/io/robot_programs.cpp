@@ -136,10 +136,11 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
       ++seen;
       const bool stop = wp.capture || seen == total || (p.timed && wp.stop);
       const bool timed_move = p.timed && wp.move_time > 0.0;
-      const std::string zone =
-          stop ? std::string("fine") : p.timed ? rapid_zone_at_most(1000 * wp.blend_tcp) : o.zone;
-      s << "    MoveAbsJ " << target_name(l, w) << ", "
-        << (timed_move ? speed_name(l, w) : o.speed) << ", " << zone << ", " << o.tool << ";";
+      const std::string zone = stop      ? std::string("fine")
+                               : p.timed ? rapid_zone_at_most(1000 * wp.blend_tcp)
+                                         : o.zone;
+      s << "    MoveAbsJ " << target_name(l, w) << ", " << (timed_move ? speed_name(l, w) : o.speed)
+        << ", " << zone << ", " << o.tool << ";";
       if (timed_move) s << "  ! " << detail::fixed(wp.move_time, 3) << " s";
       s << "\n";
       if (!wp.capture) continue;
@@ -164,9 +165,8 @@ std::string module_text(const RobotProgram& p, const RapidOptions& o,
 }
 
 constexpr std::pair<double, const char*> kZones[] = {
-    {1, "z1"},    {5, "z5"},    {10, "z10"},  {15, "z15"},  {20, "z20"},
-    {30, "z30"},  {40, "z40"},  {50, "z50"},  {60, "z60"},  {80, "z80"},
-    {100, "z100"}, {150, "z150"}, {200, "z200"}};
+    {1, "z1"},   {5, "z5"},   {10, "z10"}, {15, "z15"},   {20, "z20"},   {30, "z30"},  {40, "z40"},
+    {50, "z50"}, {60, "z60"}, {80, "z80"}, {100, "z100"}, {150, "z150"}, {200, "z200"}};
 
 void check_options(const RapidOptions& o) {
   if (auto p = o.validate(); !p.empty()) throw Error("RAPID export: " + p);

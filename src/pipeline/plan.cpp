@@ -134,13 +134,13 @@ Cell load_cell(const PlanSettings& s, const TriangleMesh& part) {
 namespace {
 
 // Peak tool0 speed (m/s), reorientation speed (rad/s) and external axis speed (rad/s) of robot
-// `r` over [t0, t1] of a timed leg: central differences (h = 0.1 ms) at 41 instants.
+// `r` over [t0, t1] of a timed leg: central differences (h = 0.1 ms) every 2 ms (>= 40 steps).
 struct Peaks {
   double tcp = 0, ori = 0, ext = 0;
 };
 Peaks peak_speeds(const Cell& cell, int r, const motion::LegProfile& leg, double t0, double t1) {
   Peaks p;
-  constexpr int kSteps = 40;
+  const int kSteps = std::max(40, static_cast<int>(std::ceil((t1 - t0) / 2e-3)));
   constexpr double h = 1e-4;
   const int table = cell.turntable_axis();
   for (int i = 0; i <= kSteps; ++i) {

@@ -603,3 +603,98 @@ TEST(RosExport, JointTrajectoryNamesPositionsAndTimes) {
   EXPECT_EQ(read(files[2]), si::joint_trajectory_yaml(p));
   std::filesystem::remove_all(dir);
 }
+
+// A timed program: every writer commands the numbers its waypoints carry. Oracles: the
+// documented roundings (speeddata = ceil of the peaks in mm/s and deg/s; the largest standard
+// zone within the blend's tool0 reach; KRL $APO.CPTP = round(100 reach / 90 deg); TP CNT =
+// round(100 lambda)), the fractions as percent overrides, fine / exact stops where the model
+// stops.
+namespace {
+
+si::RobotProgram timed_program() {
+  si::RobotProgram p;
+  p.task = "T_ROB1";
+  p.timed = true;
+  p.speed_fraction = 0.8;
+  p.acceleration_fraction = 0.5;
+  const double d = 3.14159265358979 / 180;
+  std::vector<si::ProgramWaypoint> leg;
+  for (int w = 0; w < 4; ++w) {
+    si::ProgramWaypoint wp;
+    wp.joints = {0.1 * w, -0.2 * w, 0.05 * w, 0.0, 0.3 * w, 0.0};
+    wp.time = 0.7 * w;
+    if (w > 0) {
+      wp.move_time = 0.7;
+      wp.tcp_speed = 1.2345 + w;         // m/s -> 2235, 3235, 4235 mm/s
+      wp.orientation_speed = 100.2 * d;  // -> 101 deg/s
+    }
+    wp.stop = w == 0 || w == 3;
+    wp.capture = w == 3;
+    if (!wp.stop) {
+      wp.corner_factor = w == 1 ? 0.456 : 0.999;
+      wp.blend_axis = (w == 1 ? 9.0 : 45.4) * d;  // -> CPTP 10, 50
+      wp.blend_tcp = w == 1 ? 0.0123 : 0.0009;    // -> z10, z0
+    }
+    leg.push_back(wp);
+  }
+  p.legs = {leg};
+  return p;
+}
+
+}  // namespace
+
+TEST(RobotPrograms, TimedProgramsCommandTheirNumbers) {
+  EXPECT_EQ(si::rapid_zone_at_most(0.5), "z0");
+  EXPECT_EQ(si::rapid_zone_at_most(1.0), "z1");
+  EXPECT_EQ(si::rapid_zone_at_most(9.99), "z5");
+  EXPECT_EQ(si::rapid_zone_at_most(12.3), "z10");
+  EXPECT_EQ(si::rapid_zone_at_most(170), "z150");
+  EXPECT_EQ(si::rapid_zone_at_most(900), "z200");
+  const si::RobotProgram p = timed_program();
+
+  const std::string rapid = si::rapid_module(p);
+  EXPECT_NE(rapid.find("CONST speeddata sl_v0_w1 := [2235,101,5000,1000];"), std::string::npos)
+      << rapid;
+  EXPECT_NE(rapid.find("CONST speeddata sl_v0_w3 := [4235,101,5000,1000];"), std::string::npos);
+  EXPECT_EQ(rapid.find("sl_v0_w0"), std::string::npos);  // the leg's start: no move
+  EXPECT_NE(rapid.find("AccSet 50, 100;"), std::string::npos);
+  EXPECT_NE(rapid.find("MoveAbsJ sl_l0_w0, v500, fine, tool0;"), std::string::npos);
+  EXPECT_NE(rapid.find("MoveAbsJ sl_l0_w1, sl_v0_w1, z10, tool0;  ! 0.700 s"), std::string::npos);
+  EXPECT_NE(rapid.find("MoveAbsJ sl_l0_w2, sl_v0_w2, z0, tool0;"), std::string::npos);
+  EXPECT_NE(rapid.find("MoveAbsJ sl_l0_w3, sl_v0_w3, fine, tool0;"), std::string::npos);
+  const auto v = si::rapid_speed_values(p.legs[0][2]);
+  EXPECT_EQ(v[0], 3235.0);
+  EXPECT_EQ(v[1], 101.0);
+
+  si::KrlOptions ko;
+  const auto krl = si::krl_program(p, ko).src;
+  EXPECT_NE(krl.find("$VEL_AXIS[1]=80\n"), std::string::npos) << krl;
+  EXPECT_NE(krl.find("$ACC_AXIS[6]=50\n"), std::string::npos);
+  EXPECT_NE(krl.find("$APO.CPTP=10\nPTP XP2 C_PTP ; 0.700 s\n"), std::string::npos) << krl;
+  EXPECT_NE(krl.find("$APO.CPTP=50\nPTP XP3 C_PTP"), std::string::npos);
+  EXPECT_NE(krl.find("PTP XP4 ; 0.700 s\n"), std::string::npos);
+  EXPECT_NE(krl.find("PTP XP1\n"), std::string::npos);
+
+  const auto tp = si::tp_program(p, si::TpOptions{});
+  EXPECT_NE(tp.find("J P[1] 80% FINE ACC50"), std::string::npos) << tp;
+  EXPECT_NE(tp.find("J P[2] 80% CNT46 ACC50"), std::string::npos);
+  EXPECT_NE(tp.find("J P[3] 80% CNT100 ACC50"), std::string::npos);
+  EXPECT_NE(tp.find("J P[4] 80% FINE ACC50"), std::string::npos);
+
+  // Samples go between the waypoints in time order, waypoint -1.
+  si::RobotProgram s = p;
+  for (double t : {0.35, 1.05, 1.75}) {
+    si::ProgramSample smp;
+    smp.time = t;
+    smp.joints = {t, 0, 0, 0, 0, 0};
+    s.samples.push_back(smp);
+  }
+  std::istringstream csv(si::trajectory_csv({s}));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(csv, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 1u + 4u + 3u);
+  EXPECT_EQ(rows[2].rfind("T_ROB1,0.350000,0,-1,0,20.053523,", 0), 0u) << rows[2];
+  EXPECT_EQ(rows[4].rfind("T_ROB1,1.050000,0,-1,0,", 0), 0u) << rows[4];
+  EXPECT_EQ(rows[6].rfind("T_ROB1,1.750000,0,-1,0,", 0), 0u) << rows[6];
+  EXPECT_EQ(rows[7].rfind("T_ROB1,2.100000,0,3,1,", 0), 0u) << rows[7];
+}

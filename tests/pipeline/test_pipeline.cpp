@@ -7,9 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 #include <thread>
 
 #include "sightline/core/error.hpp"
+#include "sightline/core/units.hpp"
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/pipeline/plan.hpp"
 
@@ -308,4 +311,120 @@ TEST(PlanPart, CancelStopsAPlanPromptly) {
 }
 
 }  // namespace
+}  // namespace sightline
+
+namespace sightline {
+namespace {
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+// The programs command what the timing model assumes: each move's speeddata is the peak tool0
+// speed of the model's timed motion (recomputed here from 1 ms samples through the cell's FK),
+// the move times add up to the cycle's motion time, each capture waits the model's dwell, and
+// the CSV's samples are the model's positions at their times.
+TEST(RobotPrograms, CommandTheTimingModel) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.cell = "abb-dual";
+  s.refine_steps = 3;
+  s.capture_time = 1.5;
+  const PartPlan plan = plan_part(part, s);
+  ASSERT_TRUE(plan.cell && plan.cell_plan);
+  const Cell& cell = *plan.cell;
+  const CellPlan& cp = *plan.cell_plan;
+  ASSERT_TRUE(cp.timing.accelerated());
+  const fs::path dir = temp_dir("timed");
+  (void)write_plan(dir / "plan.json", part, plan);
+  const std::regex speed_re(R"(CONST speeddata sl_v(\d+)_w(\d+) := \[(\d+),(\d+),(\d+),(\d+)\];)");
+  const std::regex time_re(R"(! ([0-9.]+) s)"), wait_re(R"(WaitTime ([0-9.]+);)");
+  for (std::size_t t = 0; t < plan.programs.size(); ++t) {
+    const auto& prog = plan.programs[t];
+    const int robot = t == 0 ? cell.scanner.robot : (cell.scanner.robot == 0 ? 1 : 0);
+    ASSERT_TRUE(prog.timed);
+    const std::string text = read_text(dir / (prog.task + ".mod"));
+    std::size_t moves = 0;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), speed_re);
+         it != std::sregex_iterator(); ++it, ++moves) {
+      const std::size_t l = std::stoul((*it)[1]), w = std::stoul((*it)[2]);
+      ASSERT_LT(l, prog.legs.size());
+      ASSERT_LT(w, prog.legs[l].size());
+      const auto& profile = cp.cycle.legs[l].profile;
+      double peak = 0;  // m/s, 1 ms central differences over the move
+      for (double u = profile.waypoint_times[w - 1]; u <= profile.waypoint_times[w]; u += 1e-3) {
+        const double a = std::max(0.0, u - 5e-4), b = std::min(profile.seconds, u + 5e-4);
+        const Vec3
+            pa = cell.world_T_tool0(motion::sample_leg(profile, a).position, robot).translation(),
+            pb = cell.world_T_tool0(motion::sample_leg(profile, b).position, robot).translation();
+        peak = std::max(peak, (pb - pa).norm() / (b - a));
+      }
+      const double v_tcp = std::stod((*it)[3]);
+      EXPECT_EQ(v_tcp, std::max(1.0, std::ceil(1000 * prog.legs[l][w].tcp_speed - 1e-9)));
+      EXPECT_GE(v_tcp, 1000 * peak * 0.995) << prog.task << " leg " << l << " move " << w;
+      EXPECT_LE(v_tcp, 1000 * peak * 1.01 + 1) << prog.task << " leg " << l << " move " << w;
+    }
+    std::size_t expected_moves = 0;
+    for (const auto& leg : prog.legs) expected_moves += leg.size() - 1;
+    EXPECT_EQ(moves, expected_moves);
+    double timed = 0;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), time_re);
+         it != std::sregex_iterator(); ++it)
+      timed += std::stod((*it)[1]);
+    EXPECT_NEAR(timed, cp.cycle.motion_seconds, 1e-3 * double(expected_moves));
+    if (t == 0) {  // the scanner task dwells settle + wait = --capture-time at each capture
+      double waited = 0;
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), wait_re);
+           it != std::sregex_iterator(); ++it)
+        waited += std::stod((*it)[1]);
+      EXPECT_NEAR(waited, 1.5 * double(cp.ordered_views.size()), 1e-9);
+      EXPECT_NEAR(cp.cycle.capture_seconds, waited, 1e-9);
+    }
+  }
+  // The CSV's samples (waypoint -1) are the model's positions at their times.
+  std::ifstream csv(dir / "plan_trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::size_t samples = 0;
+  double previous = -1;
+  std::string previous_robot;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string tok; std::getline(ls, tok, ',');) f.push_back(tok);
+    ASSERT_EQ(f.size(), 11u) << line;
+    const double time = std::stod(f[1]);
+    if (f[0] == previous_robot) EXPECT_GE(time, previous - 1e-9) << line;
+    previous = time;
+    previous_robot = f[0];
+    if (f[3] != "-1" || f[0] != "T_ROB1") continue;
+    ++samples;
+    const std::size_t l = std::stoul(f[2]);
+    double start = 0;  // the leg's start on the program clock
+    for (std::size_t k = 0; k < l; ++k) start += cp.cycle.legs[k].total_seconds;
+    const auto q = motion::sample_leg(cp.cycle.legs[l].profile, time - start).position;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(std::stod(f[5 + std::size_t(j)]),
+                  rad2deg(q[std::size_t(cell.axis_offset(cell.scanner.robot) + j)]), 2e-3)
+          << line;
+    }
+  }
+  EXPECT_GT(samples, std::size_t(cp.cycle.motion_seconds / 0.02) - 2 * cp.legs.size());
+  // plan.json states the model beside the cycle time.
+  std::ifstream in(dir / "plan.json");
+  const auto j = nlohmann::json::parse(in)["cell"]["cycle_time"];
+  EXPECT_NEAR(j["total_seconds"].get<double>(), cp.cycle.total_seconds, 1e-9);
+  EXPECT_LE(j["lower_bound_seconds"].get<double>(), j["total_seconds"].get<double>());
+  EXPECT_GE(j["stop_at_waypoints_seconds"].get<double>(), j["total_seconds"].get<double>() - 1e-9);
+  EXPECT_FALSE(j["model"].get<std::string>().empty());
+  EXPECT_GE(j["assumptions"].size(), 4u);
+  EXPECT_EQ(j["axis_accelerations_deg_s2"].size(), 12u);
+  fs::remove_all(dir);
+}
+
 }  // namespace sightline

@@ -60,7 +60,7 @@ struct ProgramWaypoint {
 
 /// A timed sample of a program's motion (the trajectory CSV).
 struct ProgramSample {
-  double time = 0.0;             // s from the program start
+  double time = 0.0;  // s from the program start
   std::size_t leg = 0;
   JointVector joints;            // rad, 6 axes
   std::vector<double> external;  // rad
