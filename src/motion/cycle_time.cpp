@@ -277,6 +277,25 @@ double blend_reach(const LegProfile& leg, std::size_t w) {
   return reach;
 }
 
+bool blends_valid(const JointSpace& space, const TimingOptions& options, const LegProfile& leg,
+                  const StateValidity& validity, double resolution) {
+  if (!(resolution > 0.0)) throw Error("cycle time: resolution must be > 0");
+  double fastest = 0.0;
+  for (std::size_t j = 0; j < space.dimension(); ++j)
+    fastest = std::max(fastest, speed(space, options, j));
+  const double dt = resolution / fastest;
+  for (std::size_t w = 1; w + 1 < leg.waypoints.size(); ++w) {
+    const double tau = leg.blend_seconds[w];
+    if (!(tau > 0.0)) continue;
+    const double t0 = leg.waypoint_times[w] - tau / 2;
+    const auto steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(tau / dt)));
+    for (std::size_t i = 0; i <= steps; ++i) {
+      if (!validity(sample_leg(leg, t0 + tau * double(i) / double(steps)).position)) return false;
+    }
+  }
+  return true;
+}
+
 double segment_time(const JointSpace& space, const std::vector<double>& a,
                     const std::vector<double>& b, const TimingOptions& options) {
   check(space, options);

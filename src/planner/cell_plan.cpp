@@ -160,24 +160,10 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   // moves more than `resolution` between checked states); a leg whose blend collides is timed,
   // and programmed, stopping at every waypoint.
   std::vector<bool> stop_legs(leg_waypoints.size(), false);
-  double fastest = 0.0;
-  for (double v : speeds) fastest = std::max(fastest, plan.timing.speed_fraction * v);
-  const double dt = options.paths.resolution / fastest;
   for (std::size_t l = 0; l < leg_waypoints.size() && plan.timing.accelerated(); ++l) {
     const motion::LegProfile leg = motion::time_leg(space, leg_waypoints[l], plan.timing);
-    for (std::size_t w = 1; w + 1 < leg.waypoints.size() && !stop_legs[l]; ++w) {
-      const double tau = leg.blend_seconds[w];
-      if (!(tau > 0)) continue;
-      const double t0 = leg.waypoint_times[w] - tau / 2;
-      const auto steps = static_cast<std::size_t>(std::ceil(tau / dt));
-      for (std::size_t i = 0; i <= steps; ++i) {
-        const auto s = motion::sample_leg(leg, t0 + tau * double(i) / double(steps));
-        if (!validity(s.position)) {
-          stop_legs[l] = true;
-          break;
-        }
-      }
-    }
+    stop_legs[l] =
+        !motion::blends_valid(space, plan.timing, leg, validity, options.paths.resolution);
     plan.blend_collisions += stop_legs[l] ? 1 : 0;
   }
   plan.cycle =

@@ -286,3 +286,29 @@ TEST(CycleTime, CycleReportsTheLowerBoundAndTheStopTime) {
   EXPECT_NEAR(sum, c.legs[0].motion_seconds, 1e-12);
   EXPECT_FALSE(sm::describe(o).empty());
 }
+
+// An L-shaped path round the corner of a box: the blend cuts the corner, into the box; the
+// check finds it (and the same leg stopping at its waypoint stays on the valid polyline).
+TEST(CycleTime, BlendsAreCheckedAgainstTheValidity) {
+  sm::JointSpace s;
+  s.lower = {-10, -10};
+  s.upper = {10, 10};
+  s.max_speed = {1.0, 1.0};
+  auto o = accelerated({1.0, 1.0});
+  // (0,0) -> (2,0) -> (2,2): the corner is at (2,0); the box [1.5, 1.99] x [0.01, 0.5] lies
+  // inside the corner, off the polyline (which is valid at any resolution).
+  const std::vector<std::vector<double>> path{{0, 0}, {2, 0}, {2, 2}};
+  const sm::StateValidity valid = [](std::span<const double> q) {
+    return !(q[0] > 1.5 && q[0] < 1.99 && q[1] > 0.01 && q[1] < 0.5);
+  };
+  const auto leg = sm::time_leg(s, path, o);
+  ASSERT_GT(leg.blend_seconds[1], 0.0);
+  // The blend's deepest point, |V_out - V_in| tau / 8 per axis from the corner, is in the box.
+  const auto mid = sm::sample_leg(leg, leg.waypoint_times[1]);
+  EXPECT_FALSE(valid(mid.position)) << mid.position[0] << " " << mid.position[1];
+  EXPECT_FALSE(sm::blends_valid(s, o, leg, valid, 0.01));
+  EXPECT_TRUE(sm::blends_valid(
+      s, o, leg, [](std::span<const double>) { return true; }, 0.01));
+  o.blend = false;
+  EXPECT_TRUE(sm::blends_valid(s, o, sm::time_leg(s, path, o), valid, 0.01));
+}

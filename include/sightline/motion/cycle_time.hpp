@@ -99,6 +99,13 @@ struct JointSample {
 /// w begins and ends (0 where the leg stops); the larger of the two sides.
 [[nodiscard]] double blend_reach(const LegProfile& leg, std::size_t w);
 
+/// Whether every blend of the leg (the only motion off its polyline) is valid: each is checked
+/// at states no axis moves more than `resolution` apart (endpoints included), the step derived
+/// from the fastest axis speed. True for a leg without blends.
+[[nodiscard]] bool blends_valid(const JointSpace& space, const TimingOptions& options,
+                                const LegProfile& leg, const StateValidity& validity,
+                                double resolution);
+
 struct LegTime {
   std::vector<double> segment_seconds;  // one per segment: waypoint_times differences
   double motion_seconds = 0.0;          // sum of segment_seconds
