@@ -1,9 +1,9 @@
 // Cycle-time benchmark (docs/motion.md, "Benchmark"). Usage:
 //   bench_motion MESH [cell=abb-dual] [seed=1]
-// The mesh at 200 mm (the CLI's `plan --fit 200mm` defaults otherwise), its simulated
-// candidates, then the cell plan twice in the same run, identical but for the tour's cost:
-//  - "today": the tour minimises the speed-only cost max_j |dq_j| / v_j (earlier versions);
-//  - "new": the tour minimises the acceleration model's rest-to-rest move time.
+// In the same run: "new" = the CLI's `plan MESH --fit 200mm --cell CELL --seed SEED` (the
+// library's plan_part; its tour minimises the acceleration model's rest-to-rest move time), then
+// "today" = plan_in_cell on the same candidates with the same options but the tour on the
+// speed-only cost max_j |dq_j| / v_j of earlier versions.
 // Both are timed with the new model (the cell's accelerations, blends checked for collisions);
 // "today"'s speed-only cycle is the figure earlier versions reported (its lower bound). Prints one
 // JSON object.
@@ -52,7 +52,7 @@ std::string report(const char* name, const Cell& cell, const CellPlan& p, double
       "\"capture_seconds\": %.4f, \"lower_bound_seconds\": %.4f, \"stop_at_waypoints_seconds\": "
       "%.4f, \"blended_waypoints\": %zu, \"blend_collisions\": %zu, \"failed_legs\": %zu, "
       "\"tour_cost_speed_only\": %.4f, \"tour_cost_new_model\": %.4f, \"tour_stop\": \"%s\", "
-      "\"plan_in_cell_seconds\": %.2f}",
+      "\"seconds\": %.2f}",
       name, list(p.ordered_views).c_str(), p.cycle.total_seconds, p.cycle.motion_seconds,
       p.cycle.capture_seconds, p.cycle.lower_bound_seconds, p.cycle.stop_seconds,
       p.cycle.blended_waypoints, p.blend_collisions, p.failed_legs, tour_cost(cell, p, speed_only),
@@ -73,36 +73,22 @@ int main(int argc, char** argv) {
     PartSettings ps;
     ps.fit_length = 0.2;
     const Part part = Part::load(argv[1], ps);
-    PlanSettings settings;  // the CLI's defaults
+    PlanSettings settings;  // the CLI's defaults: `plan MESH --fit 200mm --cell CELL`
     settings.seed = seed;
-    const double coverage = settings.coverage;
-    settings.coverage = 0;  // candidates only; the cell plan selects
-    const PartPlan views = plan_part(part, settings);
-    const Cell cell =
-        cell_by_name_or_file(cell_name, std::string(SIGHTLINE_SOURCE_DIR) + "/data", part.mesh());
-    const CollisionWorld world(cell);
-    CellPlanOptions co;  // as plan_part sets them from the CLI's defaults
-    co.cover.coverage_target = coverage;
-    co.cover.max_no_improve = settings.scp_rounds;
-    co.cover.bound_nodes = settings.bound_nodes;
-    co.cover.time_limit = settings.scp_time;
-    co.tour.max_no_improve = settings.tour_rounds;
-    co.tour.time_limit = settings.tour_time;
-    co.paths.time_limit = settings.path_time;
-    co.paths.max_iterations = settings.path_iterations;
-    co.timing.capture_time = settings.capture_time;
-    co.seed = seed;
-    const auto run = [&](bool speed_only_tour, double& seconds) {
-      CellPlanOptions o = co;
-      o.tour_speed_only = speed_only_tour;
-      const auto t0 = std::chrono::steady_clock::now();
-      CellPlan p = plan_in_cell(world, views.views.candidates, o);
-      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return p;
-    };
-    double t_today = 0, t_new = 0;
-    const CellPlan today = run(true, t_today);
-    const CellPlan fresh = run(false, t_new);
+    settings.cell = cell_name;
+    auto t0 = std::chrono::steady_clock::now();
+    const PartPlan plan = plan_part(part, settings);  // "new": what the CLI plans
+    const double t_new =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Cell& cell = *plan.cell;
+    const CellPlan& fresh = *plan.cell_plan;
+    // "today": the same candidates and options, the tour on the speed-only cost.
+    CellPlanOptions o = cell_plan_options(settings);
+    o.tour_speed_only = true;
+    t0 = std::chrono::steady_clock::now();
+    const CellPlan today = plan_in_cell(CollisionWorld(cell), plan.views.candidates, o);
+    const double t_today =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::size_t moved = 0;
     for (std::size_t k = 0; k < today.ordered_views.size() && k < fresh.ordered_views.size(); ++k)
       moved += today.ordered_views[k] != fresh.ordered_views[k];

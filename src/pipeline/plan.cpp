@@ -243,6 +243,19 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
   return programs;
 }
 
+CellPlanOptions cell_plan_options(const PlanSettings& settings, const CancelToken* cancel) {
+  CellPlanOptions co;
+  co.cover = cover_options(settings);
+  co.tour = tour_options(settings);
+  co.paths.time_limit = settings.path_time;
+  co.paths.max_iterations = settings.path_iterations;
+  co.timing.capture_time = settings.capture_time;
+  co.seed = settings.seed;
+  co.threads = settings.threads;
+  co.cancel = cancel;
+  return co;
+}
+
 namespace {
 PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
                              const RunControl& control);
@@ -299,15 +312,7 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
 
   if (out.cell) {
     const CollisionWorld world(*out.cell);
-    CellPlanOptions co;
-    co.cover = cover_options(settings);
-    co.tour = tour_options(settings);
-    co.paths.time_limit = settings.path_time;
-    co.paths.max_iterations = settings.path_iterations;
-    co.timing.capture_time = settings.capture_time;
-    co.seed = settings.seed;
-    co.threads = settings.threads;
-    co.cancel = control.cancel;
+    const CellPlanOptions co = cell_plan_options(settings, control.cancel);
     try {
       out.cell_plan = plan_in_cell(world, vp.candidates, co);
     } catch (const Cancelled&) {

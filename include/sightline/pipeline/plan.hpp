@@ -77,6 +77,11 @@ struct PartPlan {
 /// with the capture at its end (except the last leg home) and times from the cycle-time model.
 [[nodiscard]] std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& plan);
 
+/// The cell plan's options plan_part uses for `settings` (set cover, tour, paths, capture time,
+/// seed, threads), e.g. to rerun plan_in_cell with one option changed (bench_motion).
+[[nodiscard]] CellPlanOptions cell_plan_options(const PlanSettings& settings,
+                                                const CancelToken* cancel = nullptr);
+
 /// The plan document (docs/plan-format.md) as JSON text; `program_files` are listed under
 /// cell.programs.
 [[nodiscard]] std::string plan_document(const Part& part, const PartPlan& plan,
