@@ -309,6 +309,11 @@ TEST(CycleTime, BlendsAreCheckedAgainstTheValidity) {
   EXPECT_FALSE(sm::blends_valid(s, o, leg, valid, 0.01));
   EXPECT_TRUE(sm::blends_valid(
       s, o, leg, [](std::span<const double>) { return true; }, 0.01));
+  // A leg flagged to stop (its blend collides) is timed stopping at its waypoint: 3 + 3 s.
+  const auto c = sm::estimate_cycle_time(s, {path, path}, o, {}, {true, false});
+  EXPECT_NEAR(c.legs[0].motion_seconds, 6.0, 1e-12);
+  EXPECT_NEAR(c.legs[1].motion_seconds, 5.0, 1e-12);  // blended: 2.5 s per segment
+  EXPECT_EQ(c.blended_waypoints, 1u);
   o.blend = false;
   EXPECT_TRUE(sm::blends_valid(s, o, sm::time_leg(s, path, o), valid, 0.01));
 }
