@@ -14,6 +14,19 @@
 
 using namespace sightline;
 
+namespace {
+
+// The small budgets of these tests: 80 % coverage, 200 non-improving rounds.
+CellPlanOptions quick_options() {
+  CellPlanOptions co;
+  co.cover.coverage_target = 0.8;
+  co.cover.max_no_improve = 200;
+  co.tour.max_no_improve = 200;
+  return co;
+}
+
+}  // namespace
+
 TEST(CellPlan, SphereInAbbDual) {
   const test_data::Part tp = test_data::make_part(shapes::sphere(0.08, 4), 0.003);
   const TriangleMesh& part = tp.mesh;
@@ -26,10 +39,7 @@ TEST(CellPlan, SphereInAbbDual) {
   const Cell cell =
       cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", part);
   const CollisionWorld world(cell);
-  CellPlanOptions co;
-  co.cover.coverage_target = 0.8;
-  co.cover.max_no_improve = 200;
-  co.tour.max_no_improve = 200;
+  const CellPlanOptions co = quick_options();
   const CellPlan plan = plan_in_cell(world, views.candidates, co);
 
   EXPECT_GT(plan.reachable, 0u);
@@ -109,10 +119,7 @@ TEST(CellPlan, KukaAndFanucCellsPlanTheCupAndTheCavityBox) {
       const Cell cell = cell_by_name_or_file(name, data, tp.mesh);
       EXPECT_NE(cell.controller, io::ControllerFamily::kAbb);
       const CollisionWorld world(cell);
-      CellPlanOptions co;
-      co.cover.coverage_target = 0.8;
-      co.cover.max_no_improve = 200;
-      co.tour.max_no_improve = 200;
+      const CellPlanOptions co = quick_options();
       const CellPlan plan = plan_in_cell(world, views.candidates, co);
       EXPECT_GE(plan.cover.coverage, 0.8);
       ASSERT_EQ(plan.legs.size(), plan.ordered_views.size() + 1);
@@ -173,10 +180,7 @@ TEST(CellPlan, TourAndCycleUseTheAccelerationModel) {
   const Cell cell =
       cell_by_name_or_file("abb-dual", std::string(SIGHTLINE_SOURCE_DIR) + "/data", tp.mesh);
   const CollisionWorld world(cell);
-  CellPlanOptions co;
-  co.cover.coverage_target = 0.8;
-  co.cover.max_no_improve = 200;
-  co.tour.max_no_improve = 200;
+  const CellPlanOptions co = quick_options();
   const CellPlan plan = plan_in_cell(world, views.candidates, co);
   ASSERT_EQ(plan.timing.max_acceleration, cell.axis_accelerations());
   const motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), cell.axis_speeds()};
