@@ -12,6 +12,11 @@ find_package(spdlog REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ompl REQUIRED)
 find_package(urdfdom REQUIRED)
+# OpenCASCADE 7.6 (libocct-data-exchange-dev, libocct-modeling-algorithms-dev): variables, no
+# targets; only the cad stage links it (PRIVATE). The toolkits it uses:
+find_package(OpenCASCADE REQUIRED)
+set(SIGHTLINE_OCCT_LIBRARIES TKSTEP TKIGES TKXSBase TKShHealing TKMesh TKBO TKPrim TKTopAlgo
+    TKGeomAlgo TKBRep TKGeomBase TKG3d TKG2d TKMath TKernel)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

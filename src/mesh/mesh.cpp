@@ -39,11 +39,25 @@ std::string TriangleMesh::validate() const {
       }
     }
   }
+  if (!face_ids.empty() && face_ids.size() != triangles.size()) {
+    std::ostringstream os;
+    os << "the mesh has " << face_ids.size() << " face ids for " << triangles.size()
+       << " triangles";
+    return os.str();
+  }
   return {};
 }
 
 void TriangleMesh::append(const TriangleMesh& other) {
   const auto base = static_cast<std::uint32_t>(vertices.size());
+  if (has_faces() || other.has_faces()) {
+    face_ids.resize(triangles.size(), kNoFace);
+    if (other.has_faces()) {
+      face_ids.insert(face_ids.end(), other.face_ids.begin(), other.face_ids.end());
+    } else {
+      face_ids.resize(triangles.size() + other.triangles.size(), kNoFace);
+    }
+  }
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   triangles.reserve(triangles.size() + other.triangles.size());
   for (const auto& tri : other.triangles) {

@@ -126,13 +126,17 @@ std::vector<std::uint32_t> merged_vertices(const TriangleMesh& input) {
 }
 
 // Step 2: the triangles over the representatives, without the degenerate ones.
+// `source` gets the input index of every kept triangle.
 std::vector<Tri> nondegenerate_triangles(const TriangleMesh& input,
                                          const std::vector<std::uint32_t>& rep,
-                                         MeshStatistics& stats) {
+                                         MeshStatistics& stats,
+                                         std::vector<std::uint32_t>& source) {
   std::vector<Tri> tris;
   tris.reserve(input.triangles.size());
+  source.clear();
   stats.degenerate_dropped = 0;
-  for (const Tri& t0 : input.triangles) {
+  for (std::size_t i = 0; i < input.triangles.size(); ++i) {
+    const Tri& t0 = input.triangles[i];
     const Tri t = {rep[t0[0]], rep[t0[1]], rep[t0[2]]};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
       ++stats.degenerate_dropped;
@@ -149,13 +153,15 @@ std::vector<Tri> nondegenerate_triangles(const TriangleMesh& input,
       continue;
     }
     tris.push_back(t);
+    source.push_back(static_cast<std::uint32_t>(i));
   }
 
   return tris;
 }
 
 // Step 3: duplicates (the same vertex set, any order and winding) dropped; the first one stays.
-void drop_duplicate_triangles(std::vector<Tri>& tris, MeshStatistics& stats) {
+void drop_duplicate_triangles(std::vector<Tri>& tris, std::vector<std::uint32_t>& source,
+                              MeshStatistics& stats) {
   std::vector<std::pair<Tri, std::uint32_t>> keys(tris.size());
   for (std::size_t t = 0; t < tris.size(); ++t) {
     Tri k = tris[t];
@@ -168,12 +174,18 @@ void drop_duplicate_triangles(std::vector<Tri>& tris, MeshStatistics& stats) {
     if (keys[i].first == keys[i - 1].first) keep[keys[i].second] = 0;
   }
   std::vector<Tri> kept;
+  std::vector<std::uint32_t> kept_source;
   kept.reserve(tris.size());
+  kept_source.reserve(tris.size());
   for (std::size_t t = 0; t < tris.size(); ++t) {
-    if (keep[t]) kept.push_back(tris[t]);
+    if (keep[t]) {
+      kept.push_back(tris[t]);
+      kept_source.push_back(source[t]);
+    }
   }
   stats.duplicates_dropped = tris.size() - kept.size();
   tris.swap(kept);
+  source.swap(kept_source);
 }
 
 // Step 4: unreferenced vertices dropped, keeping the input order.
@@ -337,9 +349,14 @@ TriangleMesh clean_mesh(const TriangleMesh& input, bool orient, MeshStatistics& 
   if (const std::string problem = input.validate(); !problem.empty()) throw Error(problem);
   stats.input_triangles = input.triangles.size();
   const std::vector<std::uint32_t> rep = merged_vertices(input);
-  std::vector<Tri> tris = nondegenerate_triangles(input, rep, stats);
-  drop_duplicate_triangles(tris, stats);
+  std::vector<std::uint32_t> source;  // input index of each kept triangle
+  std::vector<Tri> tris = nondegenerate_triangles(input, rep, stats, source);
+  drop_duplicate_triangles(tris, source, stats);
   TriangleMesh out = compact_vertices(input, std::move(tris));
+  if (input.has_faces()) {
+    out.face_ids.reserve(source.size());
+    for (const std::uint32_t i : source) out.face_ids.push_back(input.face_ids[i]);
+  }
   const Topology topo = topology(out, stats);
   stats.flipped_triangles = 0;
   if (orient && !out.triangles.empty()) orient_components(out, topo, stats);

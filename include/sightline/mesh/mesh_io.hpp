@@ -68,7 +68,8 @@ MeshLoadResult load_mesh(const TriangleMesh& mesh, const MeshLoadOptions& option
 /// component (no boundary or non-manifold edge) is then flipped as a whole if its signed volume is
 /// negative, so its normals point outward. Open components have no inside and keep their majority
 /// orientation. `stats` gets the counts; the result may have zero triangles (load_mesh treats that
-/// as an error). Throws Error if `mesh` fails validate().
+/// as an error). Face ids (TriangleMesh::face_ids) travel with the triangles kept. Throws Error if
+/// `mesh` fails validate().
 TriangleMesh clean_mesh(const TriangleMesh& mesh, bool orient, MeshStatistics& stats);
 
 /// Writes a mesh as binary PLY (atomically).
