@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "sightline/cad/cad.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
@@ -54,6 +55,35 @@ void print_json(const json& j) {
 
 }  // namespace
 
+namespace {
+
+// The CAD file's reading and its faces (with coverage when planned), for the text output.
+void print_cad_faces(const CadInput& cad, const std::vector<PartFace>& faces,
+                     const std::vector<FaceCoverage>& coverage) {
+  if (!cad.format.empty()) {
+    std::cout << fmt::format(
+        "  {} in {}: {} solids, {} shells ({} open), {} faces; tessellated at chordal {:.4g} mm, "
+        "angular {:.3g} deg\n",
+        cad.format == "step" ? "STEP" : "IGES", cad.file_unit.empty() ? "?" : cad.file_unit,
+        cad.solids, cad.shells, cad.open_shells, faces.size(), cad.chordal * 1e3,
+        rad2deg(cad.angular));
+    for (const std::string& w : cad.warnings) std::cout << "  warning: " << w << "\n";
+  }
+  for (const PartFace& f : faces) {
+    std::string line = fmt::format("  face {:>3} {:<10} {:>12.6g} mm^2, {:>6} triangles", f.id,
+                                   f.surface.empty() ? "-" : f.surface, f.area * 1e6, f.triangles);
+    if (f.id < coverage.size()) {
+      const FaceCoverage& c = coverage[f.id];
+      line += f.target && c.points
+                  ? fmt::format(", {:>6} points, {:6.2f} % covered", c.points, 100 * c.coverage())
+                  : fmt::format(", {:>6} points, not a target", f.points);
+    }
+    std::cout << line << "\n";
+  }
+}
+
+}  // namespace
+
 PartSettings part_settings_of(const CommonOptions& c) {
   PartSettings s;
   s.units = c.units == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
@@ -64,20 +94,19 @@ PartSettings part_settings_of(const CommonOptions& c) {
   s.theta_max = parse_angle(c.theta_max);
   s.seed = c.seed;
   s.threads = c.threads;
+  s.chordal = c.chordal.empty() ? 0.0 : parse_length(c.chordal);
+  s.angular = parse_angle(c.angular);
+  s.faces = c.faces;
   if (auto why = s.validate(); !why.empty()) throw Error(why);
   return s;
 }
 
 int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
   const auto t0 = Clock::now();
-  MeshLoadOptions mo;
   const PartSettings ps = part_settings_of(common);
-  mo.units = ps.units;
-  mo.fit_length = ps.fit_length;
-  mo.orient = ps.orient;
-  const MeshLoadResult loaded = load_mesh(mesh_path, mo);
-  const MeshStatistics& s = loaded.stats;
-  json j = json::parse(mesh_statistics_document(s));
+  const PartMesh part_mesh = read_part_mesh(mesh_path, ps);
+  const MeshStatistics& s = part_mesh.loaded.stats;
+  json j = json::parse(part_mesh_document(part_mesh));
   j["file"] = mesh_path;
   j["seconds"] = since(t0);
   if (common.json) {
@@ -96,6 +125,7 @@ int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
     if (s.inconsistent_edges > 0 && !common.orient) {
       std::cout << "  warning: inconsistent winding gives wrong normals; --orient repairs it\n";
     }
+    print_cad_faces(part_mesh.cad, part_mesh.faces, {});
   }
   return 0;
 }
@@ -244,6 +274,7 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                                100 * plan.cell_plan->cover.coverage,
                                plan.cell_plan->cycle.total_seconds);
     }
+    if (!part.faces().empty()) print_cad_faces(part.cad(), part.faces(), face_coverage(part, plan));
   }
   if (p.render) {
     // The picture is drawn from the plan file just written, as `sightline render` would draw it.
@@ -259,8 +290,29 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
 }
 
 int run_example(const std::string& shape, const std::string& output) {
+  if (cad::is_cad_file(output)) {  // CAD examples, written by OpenCASCADE (docs/cad.md)
+    check_output_folder(output);
+    cad::Solid solid;
+    if (shape == "bored-box") {
+      solid = cad::BoxWithBore{Vec3(0.16, 0.12, 0.08), 0.025};
+    } else if (shape == "pocket-box") {
+      solid = cad::BoxWithPocket{Vec3(0.16, 0.12, 0.08), Vec3(0.08, 0.05, 0.04)};
+    } else if (shape == "drilled-plate") {
+      solid = cad::DrilledPlate{};
+    } else {
+      throw Error("unknown CAD example shape '" + shape +
+                  "' (bored-box, pocket-box, drilled-plate)");
+    }
+    const std::string ext = std::filesystem::path(output).extension().string();
+    const bool step = ext == ".step" || ext == ".stp" || ext == ".STEP" || ext == ".STP";
+    cad::write_solid(solid, output, step ? cad::CadFormat::kStep : cad::CadFormat::kIges);
+    std::fprintf(stderr, "[sightline] wrote %s (%s, millimetres)\n", output.c_str(),
+                 step ? "STEP" : "IGES");
+    return 0;
+  }
   if (std::filesystem::path(output).extension() != ".ply")
-    throw Error(with_file(output, "example writes a PLY mesh: give a file name ending in .ply"));
+    throw Error(with_file(output, "example writes a PLY mesh (or a CAD part: .step .stp .iges "
+                                  ".igs): give a file name ending in .ply"));
   check_output_folder(output);
   TriangleMesh mesh;
   if (shape == "cup") {

@@ -67,6 +67,15 @@ void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner
                     "Scale so the longest bounding-box side is LENGTH, centred at the origin "
                     "(e.g. 200mm)");
     cmd->add_flag("--orient", c.orient, "Repair inconsistent triangle winding");
+    cmd->add_option("--chordal", c.chordal,
+                    "CAD (STEP/IGES) tessellation: largest facet-to-surface distance (default: "
+                    "delta / 10)");
+    cmd->add_option("--angular", c.angular,
+                    "CAD tessellation: largest angle between neighbouring facets (default 10deg)");
+    cmd->add_option("--faces", c.faces,
+                    "Plan for these faces only (ids as inspect lists them, e.g. 3,7); the other "
+                    "faces still occlude")
+        ->delimiter(',');
   }
   if (scanner_options) {
     cmd->add_option("--sensor", c.sensor, "Scanner: gocator3520 or a YAML file (docs/sensors.md)");
@@ -89,8 +98,10 @@ int main(int argc, char** argv) {
   CommonOptions common;
 
   std::string mesh, output, views;
-  auto* inspect = app.add_subcommand("inspect", "Load a mesh and report its statistics");
-  inspect->add_option("mesh", mesh, "Mesh file (PLY, OBJ, STL, OFF)")->required();
+  auto* inspect =
+      app.add_subcommand("inspect", "Load a mesh or CAD part and report its statistics (and faces)");
+  inspect->add_option("mesh", mesh, "Mesh file (PLY, OBJ, STL, OFF) or CAD file (STEP, IGES)")
+      ->required();
   add_common(inspect, common, true, false);
 
   auto* sample = app.add_subcommand("sample", "Uniform surface points (Poisson disk at delta_max)");
@@ -229,8 +240,13 @@ int main(int argc, char** argv) {
   std::string shape = "cup";
   auto* example = app.add_subcommand("example", "Write a generated example part (mm)");
   example->add_option("--shape", shape, "Shape")
-      ->check(CLI::IsMember({"cup", "sphere", "cavity-box", "deep-hole"}));
-  example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
+      ->check(CLI::IsMember({"cup", "sphere", "cavity-box", "deep-hole", "bored-box", "pocket-box",
+                             "drilled-plate"}));
+  example
+      ->add_option("-o,--output", output,
+                   "Output mesh (PLY, millimetres), or for the CAD shapes (bored-box, pocket-box, "
+                   "drilled-plate) a STEP or IGES file")
+      ->required();
 
   try {
     app.parse(argc, argv);

@@ -243,7 +243,76 @@ json reproducibility_json(const PartPlan& plan) {
                                        "depends on machine speed and load"}};
 }
 
+// input.cad: how the CAD file was read.
+json cad_json(const CadInput& c) {
+  return json{{"format", c.format},
+              {"file_unit", c.file_unit},
+              {"solids", c.solids},
+              {"shells", c.shells},
+              {"open_shells", c.open_shells},
+              {"loose_faces", c.loose_faces},
+              {"sewn_faces", c.sewn_faces},
+              {"dropped_faces", c.dropped_faces},
+              {"chordal_m", c.chordal},
+              {"angular_deg", rad2deg(c.angular)},
+              {"read_seconds", c.read_seconds},
+              {"tessellation_seconds", c.tessellation_seconds},
+              {"warnings", c.warnings}};
+}
+
+// input.faces: per face its area, points and coverage by the selected views.
+json faces_json(const std::vector<PartFace>& part_faces,
+                const std::vector<FaceCoverage>& coverage) {
+  json faces = json::array();
+  for (const PartFace& f : part_faces) {
+    json j = {{"id", f.id},
+              {"surface", f.surface},
+              {"area_m2", f.area},
+              {"mesh_area_m2", f.mesh_area},
+              {"triangles", f.triangles},
+              {"points", f.points},
+              {"target", f.target},
+              {"solid", f.solid}};
+    if (f.id < coverage.size() && f.target) {
+      j["covered"] = coverage[f.id].covered;
+      j["coverage"] = coverage[f.id].points ? json(coverage[f.id].coverage()) : json(nullptr);
+    } else {
+      j["covered"] = nullptr;
+      j["coverage"] = nullptr;
+    }
+    faces.push_back(std::move(j));
+  }
+  return faces;
+}
+
 }  // namespace
+
+std::vector<FaceCoverage> face_coverage(const Part& part, const PartPlan& plan) {
+  const std::vector<std::uint32_t>& point_faces = part.point_faces();
+  std::vector<FaceCoverage> out;
+  if (part.faces().empty() || point_faces.empty()) return out;
+  const std::vector<std::size_t>* views = nullptr;
+  if (plan.cell_plan) {
+    views = &plan.cell_plan->ordered_views;
+  } else if (plan.selection) {
+    views = &plan.selection->ordered;
+  }
+  if (views == nullptr) return out;
+  out.resize(part.faces().size());
+  for (std::size_t f = 0; f < out.size(); ++f) out[f].face = static_cast<std::uint32_t>(f);
+  const VisibilityMatrix& a = plan.views.candidates.visibility;
+  std::vector<char> covered(point_faces.size(), 0);
+  for (const std::size_t j : *views)
+    for (const std::uint32_t i : a.column(j))
+      if (i < covered.size()) covered[i] = 1;
+  for (std::size_t i = 0; i < point_faces.size(); ++i) {
+    const std::uint32_t f = point_faces[i];
+    if (f >= out.size()) continue;
+    ++out[f].points;
+    out[f].covered += covered[i];
+  }
+  return out;
+}
 
 std::string plan_document(const Part& part, const PartPlan& plan,
                           const std::vector<std::string>& program_files) {
@@ -264,7 +333,12 @@ std::string plan_document(const Part& part, const PartPlan& plan,
                               {"delta_max_m", ps.delta_max},
                               {"theta_max_rad", ps.theta_max},
                               {"oversampling", ps.oversampling},
-                              {"seed", ps.seed}};
+                              {"seed", ps.seed},
+                              {"chordal_m", ps.chordal},
+                              {"angular_rad", ps.angular},
+                              {"faces", ps.faces}};
+  if (!part.cad().format.empty()) doc["input"]["cad"] = cad_json(part.cad());
+  if (!part.faces().empty()) doc["input"]["faces"] = faces_json(part.faces(), face_coverage(part, plan));
   doc["sensor"] = {{"name", part.scanner().name}, {"delta_min_m", part.scanner().delta_min}};
   doc.update(views_json(plan));
   if (plan.cell && plan.cell_plan) {
@@ -281,6 +355,21 @@ std::string plan_document(const Part& part, const PartPlan& plan,
 
 std::string mesh_statistics_document(const MeshStatistics& stats) {
   return mesh_stats_json(stats).dump();
+}
+
+std::string part_mesh_document(const PartMesh& mesh) {
+  json doc = mesh_stats_json(mesh.loaded.stats);
+  if (!mesh.cad.format.empty()) doc["cad"] = cad_json(mesh.cad);
+  if (!mesh.faces.empty()) {
+    doc["faces"] = faces_json(mesh.faces, {});
+    for (json& f : doc["faces"]) {  // not sampled, not planned
+      f.erase("points");
+      f.erase("target");
+      f.erase("covered");
+      f.erase("coverage");
+    }
+  }
+  return doc.dump();
 }
 
 std::vector<std::string> write_plan(const std::filesystem::path& plan_json, const Part& part,

@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include <algorithm>
+
+#include "sightline/cad/cad.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/raycast/ray_caster.hpp"
 
@@ -34,6 +37,10 @@ std::string PartSettings::validate() const {
     return fmt::format("oversampling must be >= 1, got {:.4g}", oversampling);
   if (threads < 0) return "--threads must be >= 0 (0 = all cores)";
   if (max_points == 0) return "max_points must be >= 1";
+  if (!std::isfinite(chordal) || chordal < 0)
+    return "--chordal must be a length >= 0 (0 = delta / 10), got " + mm(chordal);
+  if (!std::isfinite(angular) || !(angular > 0) || !(angular <= deg2rad(90)))
+    return "--angular must be an angle in (0, 90] deg, got " + deg(angular);
   return {};
 }
 
@@ -46,6 +53,9 @@ struct Part::Impl {
   ScannerModel scanner;
   MeasurementSpec spec;
   SamplingResult sampling;
+  CadInput cad;
+  std::vector<PartFace> faces;
+  std::vector<std::uint32_t> point_faces;
   std::unique_ptr<RayCaster> caster;
   std::unique_ptr<SimulationScene> scene;
 };
@@ -79,6 +89,134 @@ MeshLoadOptions mesh_options(const PartSettings& s) {
   return o;
 }
 
+// Per face of the cleaned mesh: its triangles and their area. `count` faces (ids 0..count-1).
+std::vector<PartFace> faces_of(const TriangleMesh& mesh, std::size_t count) {
+  std::vector<PartFace> faces(count);
+  for (std::size_t i = 0; i < count; ++i) faces[i].id = static_cast<std::uint32_t>(i);
+  for (std::size_t t = 0; t < mesh.face_ids.size(); ++t) {
+    const std::uint32_t f = mesh.face_ids[t];
+    if (f >= count) continue;
+    ++faces[f].triangles;
+    faces[f].mesh_area += mesh.triangle_area(t);
+  }
+  for (PartFace& f : faces) f.area = f.mesh_area;
+  return faces;
+}
+
+// The faces an in-memory mesh's face ids name (0 to the largest id).
+std::size_t face_count(const TriangleMesh& mesh) {
+  std::size_t n = 0;
+  for (const std::uint32_t f : mesh.face_ids)
+    if (f != kNoFace) n = std::max<std::size_t>(n, std::size_t{f} + 1);
+  return n;
+}
+
+// --faces against the part's faces, before sampling.
+void check_target_faces(const Part::Impl& impl) {
+  const std::vector<std::uint32_t>& wanted = impl.settings.faces;
+  if (wanted.empty()) return;
+  if (impl.faces.empty()) {
+    throw Error(with_file(impl.name, "--faces needs a part with faces (a STEP or IGES file); "
+                                     "this mesh has none"));
+  }
+  for (const std::uint32_t f : wanted) {
+    if (f >= impl.faces.size()) {
+      throw Error(with_file(impl.name, fmt::format("--faces: the part has no face {} (its faces "
+                                                   "are 0 to {}; sightline inspect lists them)",
+                                                   f, impl.faces.size() - 1)));
+    }
+    if (impl.faces[f].triangles == 0) {
+      throw Error(with_file(impl.name, fmt::format("--faces: face {} has no triangles (it could "
+                                                   "not be tessellated)",
+                                                   f)));
+    }
+  }
+}
+
+}  // namespace
+
+PartMesh read_part_mesh(const std::filesystem::path& file, const PartSettings& settings,
+                        const CancelToken* cancel) {
+  if (auto why = settings.validate(); !why.empty()) throw Error(why);
+  PartMesh out;
+  if (!cad::is_cad_file(file)) {
+    out.loaded = load_mesh(file, mesh_options(settings));
+    out.faces = faces_of(out.loaded.mesh, face_count(out.loaded.mesh));
+    return out;
+  }
+  cad::TessellationOptions to;
+  to.chordal = settings.chordal_deviation();
+  to.angular = settings.angular;
+  to.fit_length = settings.fit_length;
+  const cad::CadMesh cm = cad::read_cad(file, to, cancel);
+  // Coordinates are in metres already (units from the file); B-rep faces are oriented, but sewn
+  // shells may face inward as a whole: orienting fixes that and changes nothing on a solid.
+  MeshLoadOptions mo = mesh_options(settings);
+  mo.units = InputUnits::kMetre;
+  mo.orient = true;
+  out.loaded = load_mesh(cm.mesh, mo, file.string());
+  out.loaded.stats.format = cm.stats.format;
+  out.loaded.stats.reader = "opencascade";
+  CadInput& c = out.cad;
+  c.format = cm.stats.format;
+  c.file_unit = cm.stats.file_unit;
+  c.solids = cm.stats.solids;
+  c.shells = cm.stats.shells;
+  c.open_shells = cm.stats.open_shells;
+  c.loose_faces = cm.stats.loose_faces;
+  c.sewn_faces = cm.stats.sewn_faces;
+  c.dropped_faces = cm.stats.dropped_faces;
+  c.chordal = to.chordal;
+  c.angular = to.angular;
+  c.read_seconds = cm.stats.read_seconds;
+  c.tessellation_seconds = cm.stats.tessellation_seconds;
+  c.warnings = cm.warnings;
+  out.faces = faces_of(out.loaded.mesh, cm.faces.size());
+  const double s2 = out.loaded.stats.scale_applied * out.loaded.stats.scale_applied;
+  for (std::size_t i = 0; i < cm.faces.size(); ++i) {
+    out.faces[i].surface = cm.faces[i].surface;
+    out.faces[i].area = cm.faces[i].area * s2;
+    out.faces[i].solid = cm.faces[i].solid;
+  }
+  return out;
+}
+
+namespace {
+
+// The surface points' faces; with --faces, only the target faces' points are kept.
+void restrict_to_faces(Part::Impl& impl) {
+  const TriangleMesh& mesh = impl.loaded.mesh;
+  if (!mesh.has_faces()) return;
+  SurfacePoints& pts = impl.sampling.points;
+  impl.point_faces.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::uint32_t f = mesh.face_ids[pts.triangles[i]];
+    impl.point_faces[i] = f;
+    if (f < impl.faces.size()) ++impl.faces[f].points;
+  }
+  const std::vector<std::uint32_t>& wanted = impl.settings.faces;
+  if (wanted.empty()) return;
+  for (PartFace& f : impl.faces)
+    f.target = std::find(wanted.begin(), wanted.end(), f.id) != wanted.end();
+  SurfacePoints kept;
+  std::vector<std::uint32_t> kept_faces;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::uint32_t f = impl.point_faces[i];
+    if (f >= impl.faces.size() || !impl.faces[f].target) continue;
+    kept.positions.push_back(pts.positions[i]);
+    kept.normals.push_back(pts.normals[i]);
+    kept.triangles.push_back(pts.triangles[i]);
+    kept_faces.push_back(f);
+  }
+  if (kept.size() == 0) {
+    throw Error(with_file(impl.name, fmt::format("--faces: the chosen faces hold no surface point "
+                                                 "at --delta {}",
+                                                 mm(impl.settings.delta_max))));
+  }
+  pts = std::move(kept);
+  impl.point_faces = std::move(kept_faces);
+}
+
 }  // namespace
 
 // Sampling, caster and scene of a loaded mesh.
@@ -96,6 +234,8 @@ Part Part::finish(std::unique_ptr<Part::Impl> impl, const RunControl& control) {
                     "(check --units and --fit, or use a coarser --delta)",
                     wanted, mm(s.delta_max), st.area * 1e6, s.max_points)));
   }
+  check_target_faces(*impl);
+  for (const std::string& w : impl->cad.warnings) control.say(impl->name + ": warning: " + w);
   SamplingOptions so;
   so.delta_max = s.delta_max;
   so.oversampling = s.oversampling;
@@ -113,6 +253,10 @@ Part Part::finish(std::unique_ptr<Part::Impl> impl, const RunControl& control) {
   control.say(fmt::format("sampled {} surface points at {} from {} Monte Carlo samples ({:.3f} s)",
                           impl->sampling.points.size(), mm(s.delta_max),
                           impl->sampling.monte_carlo_samples, impl->sampling.seconds));
+  restrict_to_faces(*impl);
+  if (!s.faces.empty())
+    control.say(fmt::format("planning for {} points on {} target faces (the other faces occlude)",
+                            impl->sampling.points.size(), s.faces.size()));
   throw_if_cancelled(control.cancel);
   impl->caster = make_embree_caster(impl->loaded.mesh);
   impl->scene = std::make_unique<SimulationScene>(impl->sampling.points, *impl->caster);
@@ -143,7 +287,10 @@ Part Part::load(const std::filesystem::path& mesh, const PartSettings& settings,
     impl->settings = settings;
     impl->name = mesh.string();
     load_sensor(*impl);
-    impl->loaded = load_mesh(mesh, mesh_options(settings));
+    PartMesh read = read_part_mesh(mesh, settings, control.cancel);
+    impl->loaded = std::move(read.loaded);
+    impl->cad = std::move(read.cad);
+    impl->faces = std::move(read.faces);
     return finish(std::move(impl), control);
   });
 }
@@ -156,6 +303,7 @@ Part Part::from_mesh(const TriangleMesh& mesh, const PartSettings& settings,
     impl->name = name;
     load_sensor(*impl);
     impl->loaded = load_mesh(mesh, mesh_options(settings), name);
+    impl->faces = faces_of(impl->loaded.mesh, face_count(impl->loaded.mesh));
     return finish(std::move(impl), control);
   });
 }
@@ -186,6 +334,15 @@ const SimulationScene& Part::scene() const {
 }
 const PartSettings& Part::settings() const {
   return impl_->settings;
+}
+const std::vector<PartFace>& Part::faces() const {
+  return impl_->faces;
+}
+const std::vector<std::uint32_t>& Part::point_faces() const {
+  return impl_->point_faces;
+}
+const CadInput& Part::cad() const {
+  return impl_->cad;
 }
 
 SimulationResult Part::simulate(std::span<const Pose> views, int threads) const {

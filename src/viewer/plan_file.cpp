@@ -52,6 +52,9 @@ PartSettings settings_of(const json& doc) {
     s.theta_max = st.at("theta_max_rad").get<double>();
     s.oversampling = st.value("oversampling", s.oversampling);
     s.seed = st.at("seed").get<std::uint64_t>();
+    s.chordal = st.value("chordal_m", s.chordal);  // CAD tessellation (docs/cad.md)
+    s.angular = st.value("angular_rad", s.angular);
+    s.faces = st.value("faces", s.faces);
     return s;
   }
   // Documents before input.settings: the scale tells mm, m or a fit to the longest side.
@@ -91,6 +94,7 @@ std::string figures_of(const json& doc) {
   f["mesh"] = doc["input"]["mesh"];
   f["points"] = doc["input"]["points"];
   f["sensor"] = doc["sensor"]["name"];
+  if (doc["input"].contains("faces")) f["faces"] = doc["input"]["faces"];  // per CAD face
   f["parameters"] = doc["parameters"];
   if (doc.contains("evaluation")) f["evaluation"] = doc["evaluation"];
   if (doc.contains("statistics"))

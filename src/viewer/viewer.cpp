@@ -247,6 +247,7 @@ std::string plan_data(const PlanCoverage& cov, const ViewerOptions& options) {
   d["view_offsets"] = base64(offsets);
   d["view_points"] = base64(members);
   d["candidates"] = base64(candidates);
+  if (!part.point_faces().empty()) d["point_faces"] = base64(part.point_faces());  // CAD faces
   json palette = json::array();
   for (int c = 0; c < kPointClasses; ++c) {
     const auto rgb = class_colour(PointClass(c));

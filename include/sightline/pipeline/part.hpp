@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "sightline/core/cancel.hpp"
 #include "sightline/mesh/mesh_io.hpp"
@@ -47,14 +48,63 @@ struct PartSettings {
   std::size_t max_points = 5'000'000;
   std::uint64_t seed = 1;  ///< --seed of the surface sampling
   int threads = 0;         ///< --threads (0 = all); never changes the result
+  /// --chordal, m: CAD tessellation (STEP/IGES), the largest distance between a facet and the
+  /// exact surface at the part's final size; 0 = delta_max / 10 (0.1 mm at --delta 1mm).
+  double chordal = 0;
+  double angular = 0.17453292519943295;  ///< --angular, rad (10 deg): CAD tessellation's
+                                         ///< largest angle between neighbouring facet normals
+  /// --faces: the target faces (ids as inspect and plan.json report them); planning measures
+  /// only their points, the other faces still occlude. Empty = every face.
+  std::vector<std::uint32_t> faces;
+
+  /// The chordal deviation the CAD tessellation uses (chordal, or delta_max / 10).
+  [[nodiscard]] double chordal_deviation() const { return chordal > 0 ? chordal : delta_max / 10; }
 
   /// Empty if usable, else the problem naming the setting (e.g. "--delta must be > 0, got -1 mm").
   [[nodiscard]] std::string validate() const;
 };
 
+/// A face of the part (a CAD face, or a face id of an in-memory mesh), after cleaning and scaling.
+struct PartFace {
+  std::uint32_t id = 0;
+  std::string surface;         ///< CAD: plane, cylinder, cone, ... ("" for a mesh's face ids)
+  double area = 0;             ///< m^2: the exact CAD area (scaled), else the mesh area
+  double mesh_area = 0;        ///< m^2: of its triangles
+  std::size_t triangles = 0;   ///< after cleaning (0: OpenCASCADE could not tessellate it)
+  std::size_t points = 0;      ///< surface points sampled on it (targets or not)
+  bool target = true;          ///< in --faces (or no --faces given)
+  int solid = -1;              ///< CAD: the solid it bounds, -1 none
+};
+
+/// How a CAD file was read (empty `format` for mesh files).
+struct CadInput {
+  std::string format;     ///< "step" or "iges"; "" = not a CAD file
+  std::string file_unit;  ///< the length unit the file states
+  std::size_t solids = 0, shells = 0, open_shells = 0, loose_faces = 0, sewn_faces = 0,
+              dropped_faces = 0;
+  double chordal = 0;  ///< m at the part's final size
+  double angular = 0;  ///< rad
+  double read_seconds = 0, tessellation_seconds = 0;
+  std::vector<std::string> warnings;  ///< what was dropped or repaired, one line each
+};
+
+/// A part's mesh as read (mesh or CAD file), before sampling: what `inspect` reports.
+struct PartMesh {
+  MeshLoadResult loaded;
+  CadInput cad;
+  std::vector<PartFace> faces;  ///< by id; points are 0 here
+};
+
+/// Reads a mesh file, or a CAD file (.step .stp .iges .igs: tessellated by the cad stage with
+/// settings.chordal_deviation() and settings.angular, units from the file, always oriented), and
+/// cleans and scales it. Throws Error "FILE: problem".
+[[nodiscard]] PartMesh read_part_mesh(const std::filesystem::path& file,
+                                      const PartSettings& settings,
+                                      const CancelToken* cancel = nullptr);
+
 class Part {
  public:
-  /// Reads the mesh file, cleans and scales it, loads the sensor, checks the spec against it,
+  /// Reads the mesh or CAD file (read_part_mesh), cleans and scales it, loads the sensor, checks the spec against it,
   /// samples the surface and builds the ray caster and the scene. Throws Error "FILE: problem"
   /// (or Cancelled). The sensor is loaded first, so a bad sensor fails before any work.
   static Part load(const std::filesystem::path& mesh, const PartSettings& settings,
@@ -77,6 +127,11 @@ class Part {
   [[nodiscard]] const MeasurementSpec& spec() const;
   [[nodiscard]] const SimulationScene& scene() const;
   [[nodiscard]] const PartSettings& settings() const;
+  /// The part's faces by id (empty when the mesh has no face ids).
+  [[nodiscard]] const std::vector<PartFace>& faces() const;
+  /// The face of every surface point, in points() order (empty when the mesh has no face ids).
+  [[nodiscard]] const std::vector<std::uint32_t>& point_faces() const;
+  [[nodiscard]] const CadInput& cad() const;  ///< how the CAD file was read (format "" if not)
 
   /// Dense simulation of the given scanner poses (T_part_scanner) against the part's points.
   [[nodiscard]] SimulationResult simulate(std::span<const Pose> views, int threads = 0) const;

@@ -77,6 +77,19 @@ struct PartPlan {
 /// with the capture at its end (except the last leg home) and times from the cycle-time model.
 [[nodiscard]] std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& plan);
 
+/// Coverage of one face of the part by the plan's selected views.
+struct FaceCoverage {
+  std::uint32_t face = 0;
+  std::size_t points = 0;   ///< the face's target points (0 for a face outside --faces)
+  std::size_t covered = 0;  ///< of those, measured by at least one selected view
+  [[nodiscard]] double coverage() const { return points ? double(covered) / double(points) : 0.0; }
+};
+
+/// Per face of the part (Part::faces(), by id), the target points the selected views measure
+/// (the set cover's views, or the cell plan's). Empty when the part has no faces or the plan no
+/// selection.
+[[nodiscard]] std::vector<FaceCoverage> face_coverage(const Part& part, const PartPlan& plan);
+
 /// The plan document (docs/plan-format.md) as JSON text; `program_files` are listed under
 /// cell.programs.
 [[nodiscard]] std::string plan_document(const Part& part, const PartPlan& plan,
@@ -84,6 +97,11 @@ struct PartPlan {
 
 /// The mesh statistics as the plan document reports them (input.mesh_stats), as JSON text.
 [[nodiscard]] std::string mesh_statistics_document(const MeshStatistics& stats);
+
+/// What `inspect` reports of a part's mesh, as JSON text: the mesh statistics, and for a CAD
+/// file `cad` (how it was read) and `faces` (per face: id, surface, exact and mesh area,
+/// triangles, solid).
+[[nodiscard]] std::string part_mesh_document(const PartMesh& mesh);
 
 /// Writes the robot programs (with a cell, when every leg is valid) beside `plan_json` and then
 /// the plan document, each atomically; returns the program files. Throws Error naming the file
