@@ -212,8 +212,15 @@ TEST(Cad, IgesOfTheSameSolidGivesTheSameFigures) {
     EXPECT_EQ(iges.stats.sewn_faces, 7U);
     EXPECT_EQ(iges.stats.open_shells, 0U);
     ASSERT_EQ(iges.faces.size(), step.faces.size());
-    const std::vector<double> a = sorted_areas(step), b = sorted_areas(iges);
-    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6 * a[i]);
+    // Face by face in the same order; IGES writes the bore as a surface of revolution.
+    const std::vector<double> ta = face_mesh_areas(step), tb = face_mesh_areas(iges);
+    for (std::size_t i = 0; i < step.faces.size(); ++i) {
+      const Face &f = step.faces[i], &g = iges.faces[i];
+      EXPECT_NEAR(g.area, f.area, 1e-6 * f.area) << "face " << i;
+      EXPECT_TRUE(g.surface == f.surface || (f.surface == "cylinder" && g.surface == "revolution"))
+          << f.surface << " vs " << g.surface;
+      EXPECT_NEAR(tb[i], ta[i], bored_area_bound(o.chordal)) << "face " << i;
+    }
     EXPECT_NEAR(iges.mesh.area(), step.mesh.area(), bored_area_bound(o.chordal));
     const BoundingBox bs = step.mesh.bounds(), bi = iges.mesh.bounds();
     EXPECT_LT((bs.min - bi.min).norm(), 1e-7);
