@@ -311,8 +311,9 @@ int run_example(const std::string& shape, const std::string& output) {
     return 0;
   }
   if (std::filesystem::path(output).extension() != ".ply")
-    throw Error(with_file(output, "example writes a PLY mesh (or a CAD part: .step .stp .iges "
-                                  ".igs): give a file name ending in .ply"));
+    throw Error(with_file(output,
+                          "example writes a PLY mesh (or a CAD part: .step .stp .iges "
+                          ".igs): give a file name ending in .ply"));
   check_output_folder(output);
   TriangleMesh mesh;
   if (shape == "cup") {

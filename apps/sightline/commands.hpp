@@ -22,9 +22,9 @@ struct CommonOptions {
   std::string sensor = "gocator3520";
   std::string delta = "1mm";
   std::string theta_max = "70deg";
-  std::string chordal;                ///< CAD tessellation; "" = delta / 10
-  std::string angular = "10deg";      ///< CAD tessellation
-  std::vector<std::uint32_t> faces;   ///< --faces: target faces; empty = all
+  std::string chordal;               ///< CAD tessellation; "" = delta / 10
+  std::string angular = "10deg";     ///< CAD tessellation
+  std::vector<std::uint32_t> faces;  ///< --faces: target faces; empty = all
 };
 
 int run_inspect(const CommonOptions& common, const std::string& mesh);

@@ -98,8 +98,8 @@ int main(int argc, char** argv) {
   CommonOptions common;
 
   std::string mesh, output, views;
-  auto* inspect =
-      app.add_subcommand("inspect", "Load a mesh or CAD part and report its statistics (and faces)");
+  auto* inspect = app.add_subcommand(
+      "inspect", "Load a mesh or CAD part and report its statistics (and faces)");
   inspect->add_option("mesh", mesh, "Mesh file (PLY, OBJ, STL, OFF) or CAD file (STEP, IGES)")
       ->required();
   add_common(inspect, common, true, false);

@@ -5,6 +5,9 @@
 #include <BRepBndLib.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepGProp.hxx>
+#include <BRepMesh_Context.hxx>
+#include <BRepMesh_DelabellaMeshAlgoFactory.hxx>
+#include <BRepMesh_FaceDiscret.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
@@ -359,7 +362,16 @@ CadMesh read_cad(const std::filesystem::path& path, const TessellationOptions& o
         if (solid_of[i] < 0 && m.Contains(faces[i])) solid_of[i] = s - 1;
     }
 
-    BRepMesh_IncrementalMesh mesher(shape, chordal, false, options.angular, true);
+    // OpenCASCADE's Delabella triangulator: the same triangles as its default Delaunay on these
+    // faces, 7x faster on a plate with 192 holes (3.5 s -> 0.5 s; docs/cad.md).
+    Handle(BRepMesh_Context) context = new BRepMesh_Context();
+    context->SetFaceDiscret(new BRepMesh_FaceDiscret(new BRepMesh_DelabellaMeshAlgoFactory()));
+    BRepMesh_IncrementalMesh mesher;
+    mesher.SetShape(shape);
+    mesher.ChangeParameters().Deflection = chordal;
+    mesher.ChangeParameters().Angle = options.angular;
+    mesher.ChangeParameters().InParallel = true;
+    mesher.Perform(context);
     throw_if_cancelled(cancel);
 
     const double k = rs.metres_per_unit;

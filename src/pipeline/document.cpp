@@ -338,7 +338,8 @@ std::string plan_document(const Part& part, const PartPlan& plan,
                               {"angular_rad", ps.angular},
                               {"faces", ps.faces}};
   if (!part.cad().format.empty()) doc["input"]["cad"] = cad_json(part.cad());
-  if (!part.faces().empty()) doc["input"]["faces"] = faces_json(part.faces(), face_coverage(part, plan));
+  if (!part.faces().empty())
+    doc["input"]["faces"] = faces_json(part.faces(), face_coverage(part, plan));
   doc["sensor"] = {{"name", part.scanner().name}, {"delta_min_m", part.scanner().delta_min}};
   doc.update(views_json(plan));
   if (plan.cell && plan.cell_plan) {

@@ -116,8 +116,9 @@ void check_target_faces(const Part::Impl& impl) {
   const std::vector<std::uint32_t>& wanted = impl.settings.faces;
   if (wanted.empty()) return;
   if (impl.faces.empty()) {
-    throw Error(with_file(impl.name, "--faces needs a part with faces (a STEP or IGES file); "
-                                     "this mesh has none"));
+    throw Error(with_file(impl.name,
+                          "--faces needs a part with faces (a STEP or IGES file); "
+                          "this mesh has none"));
   }
   for (const std::uint32_t f : wanted) {
     if (f >= impl.faces.size()) {

@@ -62,7 +62,8 @@ TEST_F(CadCli, ExampleInspectAndPlanAStepPart) {
   EXPECT_EQ(j["faces"][6]["surface"], "cylinder");
 
   const std::string plan = (dir_ / "plan.json").string();
-  const CliRun p = run("plan " + part + " --delta 3mm --refine 0 --faces 6,2 -o " + plan + " --json");
+  const CliRun p =
+      run("plan " + part + " --delta 3mm --refine 0 --faces 6,2 -o " + plan + " --json");
   ASSERT_EQ(p.code, 0) << p.err;
   const nlohmann::json s = nlohmann::json::parse(p.out);
   ASSERT_EQ(s["input"]["faces"].size(), 7U);

@@ -182,12 +182,11 @@ TEST(CadPipeline, TargetFacesArePlannedAloneAndTheOthersStillOcclude) {
   sm.units = InputUnits::kMetre;
   const Part bare = Part::from_mesh(alone, sm, "floor alone");
   const std::vector<Pose> oblique{
-      looking(in_box, Vec3(0.5 * pocket.size.x(), 0.5 * pocket.size.y(), floor_z),
-              Vec3(1, 0, -1))};
-  const double seen_in_box = double(in_box.simulate(oblique).visibility.column(0).size()) /
-                             double(in_box.points().size());
-  const double seen_alone = double(bare.simulate(oblique).visibility.column(0).size()) /
-                            double(bare.points().size());
+      looking(in_box, Vec3(0.5 * pocket.size.x(), 0.5 * pocket.size.y(), floor_z), Vec3(1, 0, -1))};
+  const double seen_in_box =
+      double(in_box.simulate(oblique).visibility.column(0).size()) / double(in_box.points().size());
+  const double seen_alone =
+      double(bare.simulate(oblique).visibility.column(0).size()) / double(bare.points().size());
   RecordProperty("seen_in_box", std::to_string(seen_in_box));
   RecordProperty("seen_alone", std::to_string(seen_alone));
   EXPECT_GT(seen_alone, 0.5);
@@ -245,8 +244,8 @@ TEST(CadPipeline, IgesOfTheSameSolidPlansLikeTheStep) {
   const PartPlan a = plan_part(step, quick_plan());
   const PartPlan b = plan_part(iges, quick_plan());
   const auto ca = face_coverage(step, a), cb = face_coverage(iges, b);
-  const std::uint32_t bore = face_where(step, "cylinder", 2 * kPi * kBored.bore_radius *
-                                                              kBored.size.z());
+  const std::uint32_t bore =
+      face_where(step, "cylinder", 2 * kPi * kBored.bore_radius * kBored.size.z());
   EXPECT_LT(cb[bore].coverage(), 0.85);
   for (const PartFace& f : step.faces()) {
     if (f.id != bore) {

@@ -67,13 +67,13 @@ struct PartSettings {
 /// A face of the part (a CAD face, or a face id of an in-memory mesh), after cleaning and scaling.
 struct PartFace {
   std::uint32_t id = 0;
-  std::string surface;         ///< CAD: plane, cylinder, cone, ... ("" for a mesh's face ids)
-  double area = 0;             ///< m^2: the exact CAD area (scaled), else the mesh area
-  double mesh_area = 0;        ///< m^2: of its triangles
-  std::size_t triangles = 0;   ///< after cleaning (0: OpenCASCADE could not tessellate it)
-  std::size_t points = 0;      ///< surface points sampled on it (targets or not)
-  bool target = true;          ///< in --faces (or no --faces given)
-  int solid = -1;              ///< CAD: the solid it bounds, -1 none
+  std::string surface;        ///< CAD: plane, cylinder, cone, ... ("" for a mesh's face ids)
+  double area = 0;            ///< m^2: the exact CAD area (scaled), else the mesh area
+  double mesh_area = 0;       ///< m^2: of its triangles
+  std::size_t triangles = 0;  ///< after cleaning (0: OpenCASCADE could not tessellate it)
+  std::size_t points = 0;     ///< surface points sampled on it (targets or not)
+  bool target = true;         ///< in --faces (or no --faces given)
+  int solid = -1;             ///< CAD: the solid it bounds, -1 none
 };
 
 /// How a CAD file was read (empty `format` for mesh files).
@@ -104,9 +104,10 @@ struct PartMesh {
 
 class Part {
  public:
-  /// Reads the mesh or CAD file (read_part_mesh), cleans and scales it, loads the sensor, checks the spec against it,
-  /// samples the surface and builds the ray caster and the scene. Throws Error "FILE: problem"
-  /// (or Cancelled). The sensor is loaded first, so a bad sensor fails before any work.
+  /// Reads the mesh or CAD file (read_part_mesh), cleans and scales it, loads the sensor, checks
+  /// the spec against it, samples the surface and builds the ray caster and the scene. Throws Error
+  /// "FILE: problem" (or Cancelled). The sensor is loaded first, so a bad sensor fails before any
+  /// work.
   static Part load(const std::filesystem::path& mesh, const PartSettings& settings,
                    const RunControl& control = {});
   /// The same from an in-memory mesh (cleaned as a file would be; `settings.units` and
