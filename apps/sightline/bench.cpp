@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "report.hpp"
+#include "sightline/cad/cad.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
@@ -26,7 +27,9 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(bench.models_dir)) {
     const std::string ext = e.path().extension().string();
-    if (ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".off") continue;
+    if (ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".off" &&
+        !cad::is_cad_file(e.path()))
+      continue;
     if (!bench.only_models.empty() &&
         std::find(bench.only_models.begin(), bench.only_models.end(),
                   e.path().filename().string()) == bench.only_models.end() &&
@@ -44,7 +47,9 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
     if (!found) throw Error(with_file(bench.models_dir, "no mesh named '" + name + "' (--only)"));
   }
   if (files.empty())
-    throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
+    throw Error(
+        with_file(bench.models_dir,
+                  "no meshes (.obj/.ply/.stl/.off) or CAD parts (.step/.stp/.iges/.igs) found"));
   for (const auto& m : bench.methods) (void)parse_view_method(m);
   fs::create_directories(bench.out_dir);
 
@@ -67,9 +72,12 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   std::vector<std::string> models;
   json runs_json = json::array();
   for (const fs::path& file : files) {
-    MeshLoadOptions mo;
-    mo.fit_length = parse_length(bench.fit);
-    const MeshLoadResult loaded = load_mesh(file, mo);
+    PartSettings read = part_settings;  // a mesh, or a CAD part tessellated (docs/cad.md)
+    read.fit_length = parse_length(bench.fit);
+    read.units = InputUnits::kMillimetre;
+    read.orient = false;
+    read.faces.clear();
+    const MeshLoadResult loaded = read_part_mesh(file, read).loaded;
     const std::string model = file.stem().string();
     models.push_back(model);
     for (int run = 1; run <= bench.runs; ++run) {

@@ -13,6 +13,7 @@
 #include "sightline/cad/cad.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/mesh/mesh_io.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -22,10 +23,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sightline_cad_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test_data::temp_dir("cad_" + name);
 }
 
 std::vector<double> sorted_areas(const CadMesh& m) {

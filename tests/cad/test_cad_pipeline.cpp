@@ -14,6 +14,7 @@
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/pipeline/plan.hpp"
 #include "sightline/viewer/plan_file.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,10 +24,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sightline_cad_pipeline_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test_data::temp_dir("cad_pipeline_" + name);
 }
 
 // 160 x 120 x 80 mm with a 25 mm bore along z: large enough for the Gocator's working range.

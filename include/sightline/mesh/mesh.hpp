@@ -21,7 +21,7 @@ struct TriangleMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;
   /// Optional: the face (e.g. the CAD face, 0-based) of each triangle; empty = no faces known.
   /// Cleaning (clean_mesh) carries it along with the triangles it keeps.
-  std::vector<std::uint32_t> face_ids;
+  std::vector<std::uint32_t> face_ids{};
 
   [[nodiscard]] std::size_t num_vertices() const { return vertices.size(); }
   [[nodiscard]] std::size_t num_triangles() const { return triangles.size(); }
