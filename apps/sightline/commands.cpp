@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -101,7 +102,49 @@ PartSettings part_settings_of(const CommonOptions& c) {
   return s;
 }
 
+namespace {
+
+// `inspect plan.json`: the per-face area, points and coverage a plan recorded (docs/cad.md).
+int inspect_plan(const CommonOptions& common, const std::string& plan_path) {
+  json doc;
+  try {
+    std::ifstream in(plan_path);
+    if (!in) throw Error("cannot open the file for reading");
+    doc = json::parse(in);
+    if (doc.value("format", "") != "sightline-plan") throw Error("not a sightline plan");
+  } catch (const json::exception&) {
+    throw Error(with_file(plan_path, "not a JSON plan document"));
+  } catch (const Error& e) {
+    throw Error(with_file(plan_path, e.what()));
+  }
+  const json& input = doc["input"];
+  if (!input.contains("faces"))
+    throw Error(with_file(plan_path, "the plan's part has no faces (not a CAD part)"));
+  if (common.json) {
+    print_json(json{{"file", plan_path},
+                    {"mesh", input["mesh"]},
+                    {"faces", input["faces"]},
+                    {"cad", input.value("cad", json::object())}});
+    return 0;
+  }
+  std::cout << fmt::format("{}: plan of {}, {} faces\n", plan_path,
+                           input["mesh"].get<std::string>(), input["faces"].size());
+  for (const json& f : input["faces"]) {
+    const json& c = f["coverage"];
+    std::cout << fmt::format("  face {:>3} {:<10} {:>12.6g} mm^2, {:>6} points, {}\n",
+                             f["id"].get<int>(), f["surface"].get<std::string>(),
+                             f["area_m2"].get<double>() * 1e6, f["points"].get<std::size_t>(),
+                             c.is_null() ? std::string("not a target")
+                                         : fmt::format("{:6.2f} % covered", 100 * c.get<double>()));
+  }
+  return 0;
+}
+
+}  // namespace
+
 int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
+  if (std::filesystem::path(mesh_path).extension() == ".json")
+    return inspect_plan(common, mesh_path);
   const auto t0 = Clock::now();
   const PartSettings ps = part_settings_of(common);
   const PartMesh part_mesh = read_part_mesh(mesh_path, ps);

@@ -100,7 +100,10 @@ int main(int argc, char** argv) {
   std::string mesh, output, views;
   auto* inspect = app.add_subcommand(
       "inspect", "Load a mesh or CAD part and report its statistics (and faces)");
-  inspect->add_option("mesh", mesh, "Mesh file (PLY, OBJ, STL, OFF) or CAD file (STEP, IGES)")
+  inspect
+      ->add_option("mesh", mesh,
+                   "Mesh file (PLY, OBJ, STL, OFF), CAD file (STEP, IGES), or a plan.json of a "
+                   "CAD part (per-face area, points and coverage)")
       ->required();
   add_common(inspect, common, true, false);
 

@@ -71,6 +71,16 @@ TEST_F(CadCli, ExampleInspectAndPlanAStepPart) {
   EXPECT_GT(s["input"]["faces"][6]["coverage"].get<double>(), 0.5);
   EXPECT_EQ(s["input"]["settings"]["faces"], nlohmann::json::array({6, 2}));
   EXPECT_TRUE(fs::exists(plan));
+
+  // inspect reads the plan back: per face its area, points and coverage by the selected views.
+  const CliRun back = run("inspect " + plan + " --json");
+  ASSERT_EQ(back.code, 0) << back.err;
+  const nlohmann::json b = nlohmann::json::parse(back.out);
+  EXPECT_EQ(b["faces"], s["input"]["faces"]);
+  const CliRun text = run("inspect " + plan);
+  EXPECT_NE(text.out.find("face   6 cylinder"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("face   0 plane"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("not a target"), std::string::npos) << text.out;
 }
 
 TEST_F(CadCli, BadCadGivesOneLineAndWritesNothing) {
