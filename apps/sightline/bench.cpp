@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "report.hpp"
+#include "sightline/cad/cad.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
@@ -28,7 +29,9 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(bench.models_dir)) {
     const std::string ext = e.path().extension().string();
-    if (ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".off") continue;
+    if (ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".off" &&
+        !cad::is_cad_file(e.path()))
+      continue;
     if (!bench.only_models.empty() &&
         std::find(bench.only_models.begin(), bench.only_models.end(),
                   e.path().filename().string()) == bench.only_models.end() &&
@@ -46,7 +49,9 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
     if (!found) throw Error(with_file(bench.models_dir, "no mesh named '" + name + "' (--only)"));
   }
   if (files.empty())
-    throw Error(with_file(bench.models_dir, "no meshes (.obj/.ply/.stl/.off) found"));
+    throw Error(
+        with_file(bench.models_dir,
+                  "no meshes (.obj/.ply/.stl/.off) or CAD parts (.step/.stp/.iges/.igs) found"));
   for (const auto& m : bench.methods) (void)parse_view_method(m);
   std::error_code ec;
   if (fs::exists(bench.out_dir, ec) && !fs::is_directory(bench.out_dir, ec))
@@ -75,9 +80,12 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
   // output folder behind.
   std::vector<MeshLoadResult> meshes;
   for (const fs::path& file : files) {
-    MeshLoadOptions mo;
-    mo.fit_length = flag_value("--fit", bench.fit, parse_length_mm);
-    meshes.push_back(load_mesh(file, mo));
+    PartSettings read = part_settings;  // a mesh, or a CAD part tessellated (docs/cad.md)
+    read.fit_length = flag_value("--fit", bench.fit, parse_length_mm);
+    read.units = InputUnits::kMillimetre;
+    read.orient = false;
+    read.faces.clear();
+    meshes.push_back(read_part_mesh(file, read).loaded);
   }
 
   BenchTable table;

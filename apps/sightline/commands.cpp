@@ -3,11 +3,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include <fmt/core.h>
 
+#include "sightline/cad/cad.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
@@ -82,6 +84,35 @@ double flag_value(const char* flag, const std::string& text, double (*parse)(con
   }
 }
 
+namespace {
+
+// The CAD file's reading and its faces (with coverage when planned), for the text output.
+void print_cad_faces(const CadInput& cad, const std::vector<PartFace>& faces,
+                     const std::vector<FaceCoverage>& coverage) {
+  if (!cad.format.empty()) {
+    std::cout << fmt::format(
+        "  {} in {}: {} solids, {} shells ({} open), {} faces; tessellated at chordal {:.4g} mm, "
+        "angular {:.3g} deg\n",
+        cad.format == "step" ? "STEP" : "IGES", cad.file_unit.empty() ? "?" : cad.file_unit,
+        cad.solids, cad.shells, cad.open_shells, faces.size(), cad.chordal * 1e3,
+        rad2deg(cad.angular));
+    for (const std::string& w : cad.warnings) std::cout << "  warning: " << w << "\n";
+  }
+  for (const PartFace& f : faces) {
+    std::string line = fmt::format("  face {:>3} {:<10} {:>12.6g} mm^2, {:>6} triangles", f.id,
+                                   f.surface.empty() ? "-" : f.surface, f.area * 1e6, f.triangles);
+    if (f.id < coverage.size()) {
+      const FaceCoverage& c = coverage[f.id];
+      line += f.target && c.points
+                  ? fmt::format(", {:>6} points, {:6.2f} % covered", c.points, 100 * c.coverage())
+                  : fmt::format(", {:>6} points, not a target", f.points);
+    }
+    std::cout << line << "\n";
+  }
+}
+
+}  // namespace
+
 PartSettings part_settings_of(const CommonOptions& c) {
   PartSettings s;
   s.units = c.units == "m" ? InputUnits::kMetre : InputUnits::kMillimetre;
@@ -92,22 +123,63 @@ PartSettings part_settings_of(const CommonOptions& c) {
   s.theta_max = flag_value("--theta-max", c.theta_max, parse_angle);
   s.seed = c.seed;
   s.threads = c.threads;
+  s.chordal = c.chordal.empty() ? 0.0 : flag_value("--chordal", c.chordal, parse_length_mm);
+  s.angular = flag_value("--angular", c.angular, parse_angle);
+  s.faces = c.faces;
   if (auto why = s.validate(); !why.empty()) throw Error(why);
   return s;
 }
 
+namespace {
+
+// `inspect plan.json`: the per-face area, points and coverage a plan recorded (docs/cad.md).
+int inspect_plan(const CommonOptions& common, const std::string& plan_path) {
+  json doc;
+  try {
+    std::ifstream in(plan_path);
+    if (!in) throw Error("cannot open the file for reading");
+    doc = json::parse(in);
+    if (doc.value("format", "") != "sightline-plan") throw Error("not a sightline plan");
+  } catch (const json::exception&) {
+    throw Error(with_file(plan_path, "not a JSON plan document"));
+  } catch (const Error& e) {
+    throw Error(with_file(plan_path, e.what()));
+  }
+  const json& input = doc["input"];
+  if (!input.contains("faces"))
+    throw Error(with_file(plan_path, "the plan's part has no faces (not a CAD part)"));
+  if (common.json) {
+    print_json(json{{"file", plan_path},
+                    {"mesh", input["mesh"]},
+                    {"faces", input["faces"]},
+                    {"cad", input.value("cad", json::object())}});
+    return 0;
+  }
+  std::cout << fmt::format("{}: plan of {}, {} faces\n", plan_path,
+                           input["mesh"].get<std::string>(), input["faces"].size());
+  for (const json& f : input["faces"]) {
+    const json& c = f["coverage"];
+    std::cout << fmt::format("  face {:>3} {:<10} {:>12.6g} mm^2, {:>6} points, {}\n",
+                             f["id"].get<int>(), f["surface"].get<std::string>(),
+                             f["area_m2"].get<double>() * 1e6, f["points"].get<std::size_t>(),
+                             c.is_null() ? std::string("not a target")
+                                         : fmt::format("{:6.2f} % covered", 100 * c.get<double>()));
+  }
+  return 0;
+}
+
+}  // namespace
+
 int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
+  if (std::filesystem::path(mesh_path).extension() == ".json")
+    return inspect_plan(common, mesh_path);
   const auto t0 = Clock::now();
-  MeshLoadOptions mo;
   const PartSettings ps = part_settings_of(common);
-  mo.units = ps.units;
-  mo.fit_length = ps.fit_length;
-  mo.orient = ps.orient;
-  const MeshLoadResult loaded = load_mesh(mesh_path, mo);
-  const MeshStatistics& s = loaded.stats;
+  const PartMesh part_mesh = read_part_mesh(mesh_path, ps);
+  const MeshStatistics& s = part_mesh.loaded.stats;
   const std::vector<std::string> warnings = mesh_warnings(s, ps.orient);
   for (const std::string& w : warnings) print_warning(with_file(mesh_path, w));
-  json j = json::parse(mesh_statistics_document(s));
+  json j = json::parse(part_mesh_document(part_mesh));
   j["file"] = mesh_path;
   j["warnings"] = warnings;
   j["seconds"] = since(t0);
@@ -124,6 +196,7 @@ int run_inspect(const CommonOptions& common, const std::string& mesh_path) {
         s.duplicates_dropped, s.area * 1e6, size.x(), size.y(), size.z(), s.boundary_edges,
         s.non_manifold_edges, s.components, s.inconsistent_edges,
         s.flipped_triangles ? fmt::format(" ({} triangles flipped)", s.flipped_triangles) : "");
+    print_cad_faces(part_mesh.cad, part_mesh.faces, {});
   }
   return 0;
 }
@@ -269,6 +342,7 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
                                100 * plan.cell_plan->cover.coverage,
                                plan.cell_plan->cycle.total_seconds);
     }
+    if (!part.faces().empty()) print_cad_faces(part.cad(), part.faces(), face_coverage(part, plan));
   }
   if (p.render) {
     // The picture is drawn from the plan file just written, as `sightline render` would draw it.
@@ -297,8 +371,30 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
 }
 
 int run_example(const std::string& shape, const std::string& output) {
+  if (cad::is_cad_file(output)) {  // CAD examples, written by OpenCASCADE (docs/cad.md)
+    check_output_folder(output);
+    cad::Solid solid;
+    if (shape == "bored-box") {
+      solid = cad::BoxWithBore{Vec3(0.16, 0.12, 0.08), 0.025};
+    } else if (shape == "pocket-box") {
+      solid = cad::BoxWithPocket{Vec3(0.16, 0.12, 0.08), Vec3(0.08, 0.05, 0.04)};
+    } else if (shape == "drilled-plate") {
+      solid = cad::DrilledPlate{};
+    } else {
+      throw Error("unknown CAD example shape '" + shape +
+                  "' (bored-box, pocket-box, drilled-plate)");
+    }
+    const std::string ext = std::filesystem::path(output).extension().string();
+    const bool step = ext == ".step" || ext == ".stp" || ext == ".STEP" || ext == ".STP";
+    cad::write_solid(solid, output, step ? cad::CadFormat::kStep : cad::CadFormat::kIges);
+    std::fprintf(stderr, "[sightline] wrote %s (%s, millimetres)\n", output.c_str(),
+                 step ? "STEP" : "IGES");
+    return 0;
+  }
   if (std::filesystem::path(output).extension() != ".ply")
-    throw Error(with_file(output, "example writes a PLY mesh: give a file name ending in .ply"));
+    throw Error(with_file(output,
+                          "example writes a PLY mesh (or a CAD part: .step .stp .iges "
+                          ".igs): give a file name ending in .ply"));
   check_output_folder(output);
   TriangleMesh mesh;
   if (shape == "cup") {
