@@ -23,7 +23,7 @@ target_compile_options(sightline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wn
 # Stages of the pipeline, in order. Each one is a static library sightline_<stage> built from
 # src/<stage>/, with its public headers in include/sightline/<stage>/.
 set(SIGHTLINE_STAGES core io mesh sampling sensor raycast visibility viewpoints cover tour robot motion
-    baselines planner pipeline viewer)
+    baselines planner pipeline viewer scan check)
 foreach(stage IN LISTS SIGHTLINE_STAGES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/CMakeLists.txt)
     add_subdirectory(src/${stage})

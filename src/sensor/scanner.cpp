@@ -63,7 +63,26 @@ std::string MeasurementSpec::validate() const {
   return {};
 }
 
+std::string ScanNoise::validate() const {
+  if (!std::isfinite(depth_sigma) || depth_sigma < 0.0)
+    return "noise.depth_sigma (" + fmt_mm(depth_sigma) + ") must be >= 0";
+  if (!std::isfinite(reference_range) || !(reference_range > 0.0))
+    return "noise.reference_range (" + fmt_mm(reference_range) + ") must be positive";
+  if (!std::isfinite(depth_exponent) || depth_exponent < 0.0 || depth_exponent > 4.0)
+    return "noise.depth_exponent (" + std::to_string(depth_exponent) + ") must be in [0, 4]";
+  if (!(dropout_start >= 0.0 && dropout_start <= 0.5 * kPi))
+    return "noise.dropout_start_deg (" + fmt_deg(dropout_start) + ") must be in [0, 90] deg";
+  if (!(dropout_at_max >= 0.0 && dropout_at_max <= 1.0))
+    return "noise.dropout_at_max (" + std::to_string(dropout_at_max) + ") must be in [0, 1]";
+  if (!(outlier_fraction >= 0.0 && outlier_fraction <= 1.0))
+    return "noise.outlier_fraction (" + std::to_string(outlier_fraction) + ") must be in [0, 1]";
+  if (!std::isfinite(outlier_range) || outlier_range < 0.0)
+    return "noise.outlier_range (" + fmt_mm(outlier_range) + ") must be >= 0";
+  return {};
+}
+
 std::string ScannerModel::validate() const {
+  if (const std::string why = noise.validate(); !why.empty()) return why;
   if (cameras.empty()) return "scanner '" + name + "' has no camera (at least one is required)";
   if (!std::isfinite(delta_min) || delta_min < 0.0) {
     return "delta_min (" + fmt_mm(delta_min) + ") must not be negative";

@@ -13,8 +13,11 @@
 namespace sightline {
 namespace {
 
-const std::vector<std::string> kTopKeys = {"name",      "delta_min", "fusion",          "frustum",
-                                           "projector", "cameras",   "structured_light"};
+const std::vector<std::string> kTopKeys = {"name",      "delta_min", "fusion",           "frustum",
+                                           "projector", "cameras",   "structured_light", "noise"};
+const std::vector<std::string> kNoiseKeys = {
+    "depth_sigma",    "reference_range",  "depth_exponent", "dropout_start_deg",
+    "dropout_at_max", "outlier_fraction", "outlier_range"};
 const std::vector<std::string> kFrustumKeys = {"fov_x_deg", "fov_y_deg", "z_near",
                                                "z_far",     "res_x",     "res_y"};
 const std::vector<std::string> kDeviceKeys = {"name", "pose", "frustum"};
@@ -173,6 +176,28 @@ class Loader {
     return d;
   }
 
+  ScanNoise noise(const YAML::Node& node) const {
+    ScanNoise n;
+    if (!node) return n;
+    expect_map(node, "noise");
+    check_keys(node, kNoiseKeys, "noise");
+    if (node["depth_sigma"]) n.depth_sigma = number(node["depth_sigma"], "noise.depth_sigma");
+    if (node["reference_range"])
+      n.reference_range = number(node["reference_range"], "noise.reference_range");
+    if (node["depth_exponent"])
+      n.depth_exponent = number(node["depth_exponent"], "noise.depth_exponent");
+    if (node["dropout_start_deg"])
+      n.dropout_start = deg2rad(number(node["dropout_start_deg"], "noise.dropout_start_deg"));
+    if (node["dropout_at_max"])
+      n.dropout_at_max = number(node["dropout_at_max"], "noise.dropout_at_max");
+    if (node["outlier_fraction"])
+      n.outlier_fraction = number(node["outlier_fraction"], "noise.outlier_fraction");
+    if (node["outlier_range"])
+      n.outlier_range = number(node["outlier_range"], "noise.outlier_range");
+    if (const std::string why = n.validate(); !why.empty()) fail(node, why);
+    return n;
+  }
+
   ScannerModel scanner(const YAML::Node& root, const std::string& default_name) const {
     if (!root || root.IsNull())
       fail("the file is empty (expected a sensor map, see docs/sensors.md)");
@@ -213,6 +238,7 @@ class Loader {
       s = ScannerModel::structured_light(s.name, frustum(defaults, "projector"), baseline, vergence,
                                          s.delta_min);
       s.fusion = fusion;
+      s.noise = noise(root["noise"]);
       return s;
     }
 
@@ -225,6 +251,7 @@ class Loader {
       const std::string where = "cameras[" + std::to_string(i) + "]";
       s.cameras.push_back(device(cams[i], where, "camera_" + std::to_string(i), defaults));
     }
+    s.noise = noise(root["noise"]);
     std::set<std::string> names;
     for (const Device* d : s.devices()) {
       if (!names.insert(d->name).second) fail("two devices are named '" + d->name + "'");

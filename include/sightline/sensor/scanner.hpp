@@ -58,6 +58,32 @@ enum class PointCheck : std::uint8_t {
   kResolution,   ///< |p - o| * dphi / cos(theta) > delta_max
 };
 
+/// The measurement noise of the virtual scanner (scan stage, docs/scan.md); not used by the
+/// planner. Defaults are Gocator-like orders of magnitude (not datasheet values): 20 um of depth
+/// noise in the middle of the depth of field growing with the square of the range (triangulation),
+/// dropouts rising linearly from 60 deg of incidence to half the points at theta_max, and one point
+/// in 10 000 an outlier up to 5 mm off along its ray.
+struct ScanNoise {
+  double depth_sigma = 20e-6;      ///< m, standard deviation of the range error at reference_range
+  double reference_range = 0.355;  ///< m, range at which the depth noise is depth_sigma
+  double depth_exponent = 2.0;     ///< sigma(r) = depth_sigma * (r / reference_range)^exponent
+  double dropout_start = 1.0471975511965976;  ///< rad (60 deg): incidence where dropouts begin
+  double dropout_at_max = 0.5;  ///< probability of a dropout at theta_max (linear from the start)
+  double outlier_fraction = 1e-4;  ///< fraction of points that are outliers
+  double outlier_range = 5e-3;     ///< m, an outlier is displaced along its ray by U(-r, r)
+  /// sigma(r) in m for a range r in m.
+  [[nodiscard]] double sigma(double range) const {
+    return depth_sigma * std::pow(range / reference_range, depth_exponent);
+  }
+  /// Probability that a point seen at incidence theta (rad) drops out, for the spec's theta_max.
+  [[nodiscard]] double dropout(double theta, double theta_max) const {
+    if (!(theta > dropout_start) || !(theta_max > dropout_start)) return 0.0;
+    const double f = (theta - dropout_start) / (theta_max - dropout_start);
+    return dropout_at_max * (f < 1.0 ? f : 1.0);
+  }
+  [[nodiscard]] std::string validate() const;  ///< empty when valid
+};
+
 /// A scanner: visibility v = v_projector AND fuse(v_camera...), every term including its own line
 /// of sight. Without a projector, v = fuse(v_camera...).
 struct ScannerModel {
@@ -66,6 +92,7 @@ struct ScannerModel {
   std::vector<Device> cameras;
   CameraFusion fusion = CameraFusion::kAny;
   double delta_min = 0.0;  ///< m, finest spacing the sensor resolves (specs below it are refused)
+  ScanNoise noise;         ///< the virtual scanner's noise model (YAML key `noise`)
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid
   /// All devices, projector first.
