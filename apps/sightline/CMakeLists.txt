@@ -1,6 +1,7 @@
 # The command line. CLI11 is confined to main.cpp (slow to compile).
-add_executable(sightline main.cpp commands.cpp bench.cpp report.cpp plot.cpp)
-target_link_libraries(sightline PRIVATE sightline_viewer sightline_pipeline sightline_planner sightline_io sightline_mesh sightline_sampling
+add_executable(sightline main.cpp commands.cpp bench.cpp report.cpp plot.cpp scan_command.cpp
+                         check_command.cpp)
+target_link_libraries(sightline PRIVATE sightline_check sightline_scan sightline_viewer sightline_pipeline sightline_planner sightline_io sightline_mesh sightline_sampling
                                         sightline_sensor sightline_raycast sightline_visibility
                                         CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                         PkgConfig::STB sightline_warnings)

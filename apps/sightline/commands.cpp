@@ -214,7 +214,8 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
   control.cancel = cancel;
   control.progress = [&progress](const std::string& m) { progress.say("{}", m); };
   Part part = Part::load(mesh_path, part_settings, control);
-  const PartPlan plan = plan_part(part, settings, control);
+  const PartPlan plan = p.measured.empty() ? plan_part(part, settings, control)
+                                           : plan_measured(part, settings, p.measured, control);
   std::vector<std::string> files;
   if (!p.output.empty()) {
     files = write_plan(p.output, part, plan);
@@ -238,6 +239,9 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
           plan.selection->cover.optimal() ? "proved optimal"
                                           : to_string(plan.selection->cover.stop),
           plan.selection->tour.tour.cost);
+      if (plan.gaps)
+        std::cout << fmt::format("with the {} measured points: {:.2f} % of the part\n",
+                                 plan.gaps->measured, 100 * plan.gaps->coverage_total);
     } else if (plan.cell_plan) {
       std::cout << fmt::format("cell {}: {} views covering {:.2f} %, cycle time {:.1f} s\n",
                                plan.cell->name, plan.cell_plan->ordered_views.size(),

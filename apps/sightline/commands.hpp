@@ -57,8 +57,9 @@ struct PlanCommandOptions {
   std::string cell;  ///< "" = no robot cell; else a bundled name or a cell YAML file
   std::string capture_time = "1s";
   std::string path_time = "5s";
-  std::string output;   ///< plan.json path ("" = none)
-  bool render = false;  ///< --render: also write <plan>.png beside the plan (docs/viewer.md)
+  std::string output;    ///< plan.json path ("" = none)
+  bool render = false;   ///< --render: also write <plan>.png beside the plan (docs/viewer.md)
+  std::string measured;  ///< --measured check.json: plan the gaps (docs/scan.md)
 };
 int run_plan(const CommonOptions& common, const std::string& mesh, const PlanCommandOptions& plan,
              const CancelToken* cancel);
@@ -89,5 +90,33 @@ struct ViewCommandOptions {
 };
 int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
 int run_render(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
+
+struct ScanCommandOptions {
+  std::string plan;                       ///< plan.json
+  std::string output;                     ///< folder of the clouds
+  int subsample = 1;                      ///< every n-th pixel row and column
+  bool no_noise = false;                  ///< exact points
+  std::string pose_error = "0mm";         ///< robot pose error: displacement
+  std::string pose_error_angle = "0deg";  ///< robot pose error: rotation
+};
+int run_scan(const CommonOptions& common, const ScanCommandOptions& s, const CancelToken* cancel);
+
+struct CheckCommandOptions {
+  std::string mesh;
+  std::vector<std::string> scans;  ///< PLY clouds
+  std::string plan;                ///< "" = start from identity
+  std::string output;              ///< check.json
+  std::string tolerance;           ///< "" = delta_max
+  std::string regions;             ///< "" = <check>_unmeasured.ply beside check.json
+};
+int run_check(const CommonOptions& common, const CheckCommandOptions& c, const CancelToken* cancel);
+
+/// plan --measured: the gaps left by a check (check_command.cpp).
+PartPlan plan_measured(const Part& part, const PlanSettings& settings, const std::string& check,
+                       const RunControl& control);
+
+/// Progress lines on stderr ("[sightline] ...", none when quiet) and the cancel token, for the
+/// library's RunControl (scan and check commands).
+RunControl progress_control(bool quiet, const CancelToken* cancel);
 
 }  // namespace sightline::cli

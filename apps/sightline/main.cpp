@@ -185,6 +185,8 @@ int main(int argc, char** argv) {
                        "depends on the machine");
   plan_cmd->add_option("--eval-views", plan.evaluation_views, "Length of the coverage curve")
       ->check(kPositive);
+  plan_cmd->add_option("--measured", plan.measured,
+                       "A check report (check.json): plan views only for what it left unmeasured");
   plan_cmd->add_flag("--render", plan.render,
                      "Also write a picture of the plan beside it (<plan>.png, docs/viewer.md)");
   add_common(plan_cmd, common, true, true);
@@ -204,6 +206,36 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--camera", view_opts.camera,
                          "iso, front, top, bottom or view:N (tour order)");
   add_common(render_cmd, common, false, false);
+
+  ScanCommandOptions scan_opts;
+  auto* scan_cmd = app.add_subcommand(
+      "scan", "Virtual scans of a plan's views: PLY clouds per view and merged (docs/scan.md)");
+  scan_cmd->add_option("plan", scan_opts.plan, "Plan file (plan.json)")->required();
+  scan_cmd->add_option("-o,--output", scan_opts.output, "Output folder")->required();
+  scan_cmd->add_option("--subsample", scan_opts.subsample,
+                       "One ray per N x N camera pixels (1 = the sensor's full grid)");
+  scan_cmd->add_flag("--no-noise", scan_opts.no_noise,
+                     "Exact points: no depth noise, dropouts or outliers");
+  scan_cmd->add_option("--pose-error", scan_opts.pose_error,
+                       "Robot pose error: each view displaced by this length (e.g. 6mm)");
+  scan_cmd->add_option("--pose-error-angle", scan_opts.pose_error_angle,
+                       "Robot pose error: each view rotated by this angle (e.g. 0.4deg)");
+  add_common(scan_cmd, common, false, false);
+
+  CheckCommandOptions check_opts;
+  auto* check_cmd = app.add_subcommand(
+      "check", "Align scans to the part (ICP) and measure coverage, overlap and deviation");
+  check_cmd->add_option("mesh", check_opts.mesh, "The part's mesh")->required();
+  check_cmd->add_option("scans", check_opts.scans, "Scan clouds (PLY)")->required();
+  check_cmd->add_option("--plan", check_opts.plan,
+                        "The plan the scans were taken with: start from its poses");
+  check_cmd->add_option("-o,--output", check_opts.output, "Check report (JSON)")->required();
+  check_cmd->add_option("--tolerance", check_opts.tolerance,
+                        "A surface point is measured when a scan point lies this close "
+                        "(default: delta_max)");
+  check_cmd->add_option("--regions", check_opts.regions,
+                        "Unmeasured regions (PLY; default <check>_unmeasured.ply)");
+  add_common(check_cmd, common, true, true);
 
   BenchCommandOptions bench;
   auto* bench_cmd = app.add_subcommand(
@@ -248,6 +280,8 @@ int main(int argc, char** argv) {
     if (*example) return run_example(shape, output);
     if (*view_cmd) return run_view(common, view_opts, &g_cancel);
     if (*render_cmd) return run_render(common, view_opts, &g_cancel);
+    if (*scan_cmd) return run_scan(common, scan_opts, &g_cancel);
+    if (*check_cmd) return run_check(common, check_opts, &g_cancel);
   } catch (const sightline::Cancelled&) {
     std::fprintf(stderr, "sightline: interrupted; nothing was written\n");
     return 130;

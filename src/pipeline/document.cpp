@@ -275,6 +275,17 @@ std::string plan_document(const Part& part, const PartPlan& plan,
     doc["tour"] = s["tour"];
     doc["timings"]["selection"] = plan.selection->seconds;
   }
+  if (plan.gaps) {  // plan --measured: the selection covers the unmeasured points only
+    const GapAccount& g = *plan.gaps;
+    doc["measured"] = {{"check", g.source},
+                       {"points", g.points},
+                       {"measured_points", g.measured},
+                       {"measured_coverage", double(g.measured) / double(g.points)},
+                       {"target", plan.settings.coverage},
+                       {"target_of_unmeasured", g.target_remaining},
+                       {"coverage_total", g.coverage_total},
+                       {"tour_from_last_pose", g.tour_from_last_pose}};
+  }
   doc["reproducible"] = reproducibility_json(plan);
   return doc.dump(1) + "\n";
 }

@@ -188,6 +188,30 @@ const PartSettings& Part::settings() const {
   return impl_->settings;
 }
 
+Part Part::subset(std::span<const std::uint8_t> keep) const {
+  const SurfacePoints& all = points();
+  if (keep.size() != all.size())
+    throw Error(with_file(impl_->name, fmt::format("a subset of {} flags for {} surface points",
+                                                   keep.size(), all.size())));
+  auto impl = std::make_unique<Impl>();
+  impl->settings = impl_->settings;
+  impl->name = impl_->name;
+  impl->loaded = impl_->loaded;
+  impl->scanner = impl_->scanner;
+  impl->spec = impl_->spec;
+  impl->sampling = impl_->sampling;
+  SurfacePoints sp;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    if (!keep[i]) continue;
+    sp.positions.push_back(all.positions[i]);
+    sp.normals.push_back(all.normals[i]);
+    sp.triangles.push_back(all.triangles[i]);
+  }
+  impl->caster = make_embree_caster(impl->loaded.mesh);
+  impl->scene = std::make_unique<SimulationScene>(sp, *impl->caster);
+  return Part(std::move(impl));
+}
+
 SimulationResult Part::simulate(std::span<const Pose> views, int threads) const {
   SimulationOptions so;
   so.spec = impl_->spec;

@@ -169,7 +169,7 @@ std::vector<io::RobotProgram> robot_programs(const Cell& cell, const CellPlan& c
 
 namespace {
 PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
-                             const RunControl& control);
+                             const RunControl& control, const std::optional<Pose>& home = {});
 }  // namespace
 
 PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunControl& control) {
@@ -185,7 +185,7 @@ PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunCont
 namespace {
 
 PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
-                             const RunControl& control) {
+                             const RunControl& control, const std::optional<Pose>& home) {
   if (auto why = settings.validate(); !why.empty()) throw Error(why);
   const auto t0 = std::chrono::steady_clock::now();
   PartPlan out;
@@ -246,6 +246,10 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
     so.seed = settings.seed;
     so.threads = settings.threads;
     so.cancel = control.cancel;
+    if (home) {
+      so.home = *home;
+      so.home_given = true;
+    }
     try {
       out.selection = select_views(vp.candidates, part.mesh_stats().bounds, so);
     } catch (const Cancelled&) {
@@ -269,5 +273,53 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
 }
 
 }  // namespace
+
+PartPlan plan_gaps(const Part& part, const PlanSettings& settings, const MeasuredStart& start,
+                   const RunControl& control) {
+  if (auto why = settings.validate(); !why.empty()) throw Error(why);
+  const std::size_t n = part.points().size();
+  if (start.measured.size() != n)
+    throw Error(with_file(start.source, fmt::format("has {} measured flags, the part {} surface "
+                                                    "points",
+                                                    start.measured.size(), n)));
+  std::size_t measured = 0;
+  for (std::uint8_t m : start.measured) measured += m ? 1 : 0;
+  const double have = double(measured) / double(n);
+  if (settings.coverage == 0) throw Error("--measured needs a coverage target (--coverage > 0)");
+  if (have >= settings.coverage)
+    throw Error(
+        with_file(start.source, fmt::format("measured coverage {:.2f} % already meets --coverage "
+                                            "{:.2f} %: no views to add",
+                                            100 * have, 100 * settings.coverage)));
+  std::vector<std::uint8_t> keep(n);
+  for (std::size_t i = 0; i < n; ++i) keep[i] = start.measured[i] ? 0 : 1;
+  const Part rest = part.subset(keep);
+  PlanSettings s = settings;
+  s.coverage =
+      std::min(1.0, (settings.coverage * double(n) - double(measured)) / double(n - measured));
+  control.say(
+      fmt::format("{} of {} surface points measured ({:.2f} %); planning the other {} to "
+                  "{:.2f} % of them",
+                  measured, n, 100 * have, n - measured, 100 * s.coverage));
+  PartPlan out;
+  try {
+    out = plan_part_unguarded(rest, s, control,
+                              settings.cell.empty() ? start.last_pose : std::optional<Pose>());
+  } catch (const std::bad_alloc&) {
+    throw Error(with_file(part.name(), "out of memory while planning the gaps"));
+  }
+  out.settings.coverage = settings.coverage;
+  GapAccount g;
+  g.source = start.source;
+  g.points = n;
+  g.measured = measured;
+  g.target_remaining = s.coverage;
+  g.tour_from_last_pose = settings.cell.empty() && start.last_pose.has_value();
+  const double covered = out.selection ? out.selection->cover.coverage
+                                       : (out.cell_plan ? out.cell_plan->cover.coverage : 0.0);
+  g.coverage_total = (double(measured) + covered * double(n - measured)) / double(n);
+  out.gaps = g;
+  return out;
+}
 
 }  // namespace sightline

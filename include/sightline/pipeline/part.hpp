@@ -78,6 +78,11 @@ class Part {
   [[nodiscard]] const SimulationScene& scene() const;
   [[nodiscard]] const PartSettings& settings() const;
 
+  /// The same part with only the surface points where keep[i] != 0 (the mesh, sensor and
+  /// settings unchanged; a new caster and scene): what `plan --measured` plans on. Throws Error
+  /// when keep's size differs from the number of points.
+  [[nodiscard]] Part subset(std::span<const std::uint8_t> keep) const;
+
   /// Dense simulation of the given scanner poses (T_part_scanner) against the part's points.
   [[nodiscard]] SimulationResult simulate(std::span<const Pose> views, int threads = 0) const;
 

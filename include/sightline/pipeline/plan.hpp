@@ -58,6 +58,23 @@ struct PlanSettings {
   [[nodiscard]] std::string validate() const;
 };
 
+/// What is already measured when planning the gaps (`plan --measured check.json`, docs/scan.md).
+struct MeasuredStart {
+  std::vector<std::uint8_t> measured;  ///< per surface point of the part: 1 = measured
+  std::optional<Pose> last_pose;       ///< T_part_scanner of the last view taken (tour start)
+  std::string source;                  ///< the check file, for messages and the document
+};
+
+/// A gap plan's accounting (PartPlan::gaps): its selection covers the unmeasured points only.
+struct GapAccount {
+  std::string source;
+  std::size_t points = 0;       ///< surface points of the part
+  std::size_t measured = 0;     ///< measured before the new views
+  double target_remaining = 0;  ///< coverage target of the unmeasured points
+  double coverage_total = 0;    ///< measured + newly covered, over all points
+  bool tour_from_last_pose = false;
+};
+
 struct PartPlan {
   PlanSettings settings;
   ViewPlannerOptions planner_options;      ///< as derived from the settings
@@ -66,12 +83,21 @@ struct PartPlan {
   std::optional<Cell> cell;                ///< with a cell
   std::optional<CellPlan> cell_plan;       ///< with a cell
   std::vector<io::RobotProgram> programs;  ///< with a cell: scanner arm first (T_ROB1)
+  std::optional<GapAccount> gaps;          ///< plan_gaps only
   double seconds = 0;                      ///< wall time of plan_part
 };
 
 /// Plans the part. Throws Error with the reason ("no plan: ...", naming the part) or Cancelled.
 [[nodiscard]] PartPlan plan_part(const Part& part, const PlanSettings& settings,
                                  const RunControl& control = {});
+
+/// Plans views for what is not yet measured: the measured points start covered, the planner, set
+/// cover and tour work on the rest (a subset part), to bring the whole part to
+/// settings.coverage; without a cell the tour starts from start.last_pose when given (with a cell
+/// from the cell's home). Throws Error when the measured flags do not fit the part, when the
+/// measured coverage already meets the target, or as plan_part does.
+[[nodiscard]] PartPlan plan_gaps(const Part& part, const PlanSettings& settings,
+                                 const MeasuredStart& start, const RunControl& control = {});
 
 /// The robot programs of a cell plan: one per robot, the scanner arm first, each leg's waypoints
 /// with the capture at its end (except the last leg home) and times from the cycle-time model.
