@@ -67,6 +67,55 @@ PixelRect visible_rect(const BoundingBox& box, const Pose& world_T_cam, const Fr
   return r;
 }
 
+// Tiles of kTile x kTile pixels that some triangle's projection may cover (conservative: the
+// pixel bounding box of its projected corners, one pixel of margin). Rays through other tiles
+// cannot meet the mesh and are not cast. Triangles wholly beyond z_far are skipped (their hits
+// would be rejected anyway and they occlude nothing nearer); a triangle reaching behind the camera
+// marks every tile.
+constexpr int kTile = 8;
+
+struct TileMask {
+  int cols = 0, rows = 0;
+  std::vector<std::uint8_t> on;
+  [[nodiscard]] bool at(int i, int j) const {
+    return on[std::size_t(j / kTile) * cols + i / kTile];
+  }
+};
+
+TileMask tile_mask(const TriangleMesh& mesh, const Pose& world_T_cam, const Frustum& f) {
+  TileMask m;
+  m.cols = (f.res_x + kTile - 1) / kTile;
+  m.rows = (f.res_y + kTile - 1) / kTile;
+  m.on.assign(std::size_t(m.cols) * m.rows, 0);
+  const Pose cam_T_world = world_T_cam.inverse();
+  std::vector<Vec3> q(mesh.vertices.size());
+  for (std::size_t v = 0; v < q.size(); ++v) q[v] = cam_T_world.apply(mesh.vertices[v]);
+  const double tx = std::tan(0.5 * f.fov_x), ty = std::tan(0.5 * f.fov_y);
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = q[t[0]], &b = q[t[1]], &c = q[t[2]];
+    if (a.z() > f.z_far && b.z() > f.z_far && c.z() > f.z_far) continue;
+    if (!(a.z() > 1e-9 && b.z() > 1e-9 && c.z() > 1e-9)) {
+      std::fill(m.on.begin(), m.on.end(), std::uint8_t{1});
+      return m;
+    }
+    double i0 = 1e300, i1 = -1e300, j0 = 1e300, j1 = -1e300;
+    for (const Vec3* p : {&a, &b, &c}) {
+      const double i = (p->x() / p->z() / tx + 1.0) * 0.5 * f.res_x - 0.5;
+      const double j = (p->y() / p->z() / ty + 1.0) * 0.5 * f.res_y - 0.5;
+      i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
+    }
+    if (i1 < -1 || j1 < -1 || i0 > f.res_x || j0 > f.res_y) continue;
+    const int ti0 = std::clamp(int(std::floor(i0 - 1)), 0, f.res_x - 1) / kTile;
+    const int ti1 = std::clamp(int(std::ceil(i1 + 1)), 0, f.res_x - 1) / kTile;
+    const int tj0 = std::clamp(int(std::floor(j0 - 1)), 0, f.res_y - 1) / kTile;
+    const int tj1 = std::clamp(int(std::ceil(j1 + 1)), 0, f.res_y - 1) / kTile;
+    for (int tj = tj0; tj <= tj1; ++tj)
+      std::fill(m.on.begin() + std::ptrdiff_t(tj) * m.cols + ti0,
+                m.on.begin() + std::ptrdiff_t(tj) * m.cols + ti1 + 1, std::uint8_t{1});
+  }
+  return m;
+}
+
 struct RowOut {
   std::vector<Vec3> points, normals;
   ScanCounts counts;
@@ -90,6 +139,7 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
         needed.emplace_back(scanner.cameras[c].frustum, actual * scanner.cameras[c].pose, o.spec);
   }
   const PixelRect rect = visible_rect(mesh.bounds(), world_T_cam, f);
+  const TileMask tiles = tile_mask(mesh, world_T_cam, f);
   const int step = o.subsample;
   const int first_row = rect.y0 + ((step - rect.y0 % step) % step);
   const int first_col = rect.x0 + ((step - rect.x0 % step) % step);
@@ -110,6 +160,7 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
         std::vector<RayHit> hits;
         std::vector<std::uint8_t> hidden;
         std::vector<std::uint32_t> pixel_of;
+        std::vector<int> column;
         std::vector<double> range_of, cos_of;
         for (std::size_t r = r0; r < r1; ++r) {
           throw_if_cancelled(o.cancel);
@@ -117,10 +168,13 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
           const double v = ty * ((j + 0.5) / f.res_y * 2.0 - 1.0);
           origins.clear();
           dirs.clear();
+          column.clear();
           for (int i = first_col; i < rect.x1; i += step) {
+            if (!tiles.at(i, j)) continue;
             const double u = tx * ((i + 0.5) / f.res_x * 2.0 - 1.0);
             origins.push_back(o_cam);
             dirs.push_back(R * Vec3(u, v, 1.0).normalized());
+            column.push_back(i);
           }
           RowOut& ro = row_out[r];
           ro.counts.rays += dirs.size();
@@ -165,8 +219,7 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
             hit_points.push_back(p);
             hit_normals.push_back(n);
             pixel_of.push_back(static_cast<std::uint32_t>(j) * static_cast<std::uint32_t>(f.res_x) +
-                               static_cast<std::uint32_t>(first_col) +
-                               static_cast<std::uint32_t>(k) * static_cast<std::uint32_t>(step));
+                               static_cast<std::uint32_t>(column[k]));
             range_of.push_back(hits[k].t);
             cos_of.push_back(cos_theta);
           }
