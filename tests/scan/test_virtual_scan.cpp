@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
 
 #include "sightline/core/error.hpp"
 #include "sightline/mesh/shapes.hpp"
@@ -273,6 +277,34 @@ TEST(VirtualScan, BadOptionsAndPosesAreRefused) {
   ScannerModel noisy = s;
   noisy.noise.depth_sigma = -1;
   EXPECT_THROW((void)scan_views(plane, *caster, noisy, std::span(&view, 1), ScanOptions{}), Error);
+}
+
+TEST(VirtualScan, NoiseKeysOfTheSensorYaml) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("sightline_noise_" + std::to_string(::getpid()) + ".yaml");
+  const std::string head =
+      "frustum: {fov_x_deg: 30, fov_y_deg: 40, z_near: 0.28, z_far: 0.43, res_x: 1944, res_y: "
+      "2592}\nstructured_light: {baseline: 0.18, vergence_deg: 14}\n";
+  std::ofstream(path) << head
+                      << "noise: {depth_sigma: 0.00005, dropout_start_deg: 50, outlier_fraction: "
+                         "0.001}\n";
+  const ScannerModel s = load_scanner_yaml(path);
+  EXPECT_DOUBLE_EQ(s.noise.depth_sigma, 5e-5);
+  EXPECT_NEAR(s.noise.dropout_start, 50 * kDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(s.noise.outlier_fraction, 1e-3);
+  EXPECT_DOUBLE_EQ(s.noise.depth_exponent, ScanNoise{}.depth_exponent);  // defaults kept
+  // sigma(r) = depth_sigma (r / reference_range)^2: twice the range, four times the noise.
+  EXPECT_NEAR(s.noise.sigma(2 * s.noise.reference_range), 4 * 5e-5, 1e-15);
+  std::ofstream(path) << head << "noise: {depth_sigm: 0.1}\n";
+  EXPECT_THROW((void)load_scanner_yaml(path), Error);
+  std::ofstream(path) << head << "noise: {depth_sigma: -0.1}\n";
+  try {
+    (void)load_scanner_yaml(path);
+    ADD_FAILURE() << "negative sigma accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("noise.depth_sigma"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace
