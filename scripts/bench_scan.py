@@ -15,6 +15,7 @@ Usage: scripts/bench_scan.py [--model PATH] [--runs 3] [--bin BIN] [--out JSON] 
 """
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -33,6 +34,15 @@ def sh(cmd):
 
 def load():
     return open("/proc/loadavg").read().split()[0]
+
+
+def dist(a, b):
+    return math.dist(a["position"], b["position"])
+
+
+def angle(a, b):  # between two unit quaternions [x, y, z, w], degrees
+    d = abs(sum(x * y for x, y in zip(a["orientation"], b["orientation"])))
+    return math.degrees(2 * math.acos(min(1.0, d)))
 
 
 def measured_set(check):
@@ -71,8 +81,12 @@ def main():
         out["scans"].append({"seed": r + 1, "points": doc["totals"]["points"],
                              "rays": doc["totals"]["rays"], "seconds": doc["seconds"],
                              "points_per_second": doc["points_per_second"],
+                             "cpu_seconds": doc["cpu_seconds"], "threads": doc["threads"],
+                             "points_per_cpu_second": doc["totals"]["points"] / doc["cpu_seconds"],
                              "load_before": before, "load_after": load()})
     out["points_per_second_median"] = statistics.median(s["points_per_second"] for s in out["scans"])
+    out["points_per_cpu_second_median"] = statistics.median(
+        s["points_per_cpu_second"] for s in out["scans"])
     files = sorted(f for f in os.listdir(scans) if f.endswith("_scanner.ply"))
     check = os.path.join(work, "check.json")
     before = load()
@@ -88,7 +102,9 @@ def main():
                     "unmeasured_regions": c["unmeasured"]["regions"],
                     "views": [{"view": v["view"], "correction_mm": v["correction_mm"],
                                "correction_deg": v["correction_deg"], "converged": v["converged"],
-                               "pose_error_m": t["error_m"], "pose_error_deg": t["error_deg"]}
+                               "pose_error_m": t["error_m"], "pose_error_deg": t["error_deg"],
+                               "residual_mm": 1e3 * dist(v["aligned"], t["actual"]),
+                               "residual_deg": angle(v["aligned"], t["actual"])}
                               for v, t in zip(c["views"], truth)],
                     "seconds": c["seconds"], "load_before": before, "load_after": load()}
     # The gaps: the last view's scan lost.
@@ -114,7 +130,8 @@ def main():
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
         json.dump(out, f, indent=1)
-    print(json.dumps({k: out[k] for k in ("points_per_second_median", "check", "gaps")}, indent=1))
+    print(json.dumps({k: out[k] for k in ("points_per_second_median", "points_per_cpu_second_median",
+                                          "check", "gaps")}, indent=1))
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sightline/core/error.hpp"
+#include "sightline/core/parallel.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
 #include "sightline/io/scan_ply.hpp"
@@ -100,6 +101,8 @@ std::string scan_document(const PlanScan& s, const std::vector<std::filesystem::
   doc["merged_file"] = "merged_part.ply";
   doc["seconds"] = s.scan.seconds;
   doc["points_per_second"] = s.scan.points_per_second;
+  doc["cpu_seconds"] = s.scan.cpu_seconds;
+  doc["threads"] = resolve_threads(s.options.threads);
   json fl = json::array();
   for (const auto& f : files) fl.push_back(f.filename().string());
   if (!files.empty()) doc["files"] = fl;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
@@ -151,6 +152,7 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
   const Mat3 Rinv = scanner_T_world.rotation();
   const std::uint64_t base = derive_seed(o.seed, view * 64 + cam);
   const ScanNoise& noise = scanner.noise;
+  const double cos_dropout = std::cos(noise.dropout_start);
 
   std::vector<RowOut> row_out(static_cast<std::size_t>(std::max(rows, 0)));
   parallel_for(
@@ -239,8 +241,12 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
             const Vec3 dir = (hit_points[k] - o_cam) / range;
             if (o.noise) {
               const std::uint64_t c = std::uint64_t{pixel_of[k]} * 4;
-              const double theta = std::acos(std::clamp(cos_of[k], -1.0, 1.0));
-              if (hash01(base, c) < noise.dropout(theta, o.spec.theta_max)) {
+              // acos only on the dropout ramp (incidence beyond dropout_start).
+              const double drop = cos_of[k] >= cos_dropout
+                                      ? 0.0
+                                      : noise.dropout(std::acos(std::clamp(cos_of[k], -1.0, 1.0)),
+                                                      o.spec.theta_max);
+              if (drop > 0.0 && hash01(base, c) < drop) {
                 ++ro.counts.dropouts;
                 continue;
               }
@@ -305,6 +311,7 @@ ScanResult scan_views(const TriangleMesh& mesh, const RayCaster& caster,
   if (auto why = options.validate(); !why.empty()) throw Error("scan: " + why);
   if (auto why = scanner.validate(); !why.empty()) throw Error("scan: scanner: " + why);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   ScanResult result;
   result.views.resize(views.size());
   for (std::size_t v = 0; v < views.size(); ++v) {
@@ -322,6 +329,7 @@ ScanResult scan_views(const TriangleMesh& mesh, const RayCaster& caster,
     result.totals += vs.counts;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   result.points_per_second =
       result.seconds > 0 ? static_cast<double>(result.totals.points) / result.seconds : 0.0;
   return result;

@@ -60,6 +60,7 @@ struct ScanResult {
   ScanCounts totals;
   double seconds = 0;            ///< wall time of the scan (rays, tests, noise)
   double points_per_second = 0;  ///< totals.points / seconds
+  double cpu_seconds = 0;        ///< processor time of the whole process meanwhile (all threads)
 };
 
 /// Scans `mesh` (the caster must be built from it) from each view (T_part_scanner). Throws Error

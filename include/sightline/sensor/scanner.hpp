@@ -73,7 +73,8 @@ struct ScanNoise {
   double outlier_range = 5e-3;     ///< m, an outlier is displaced along its ray by U(-r, r)
   /// sigma(r) in m for a range r in m.
   [[nodiscard]] double sigma(double range) const {
-    return depth_sigma * std::pow(range / reference_range, depth_exponent);
+    const double x = range / reference_range;
+    return depth_sigma * (depth_exponent == 2.0 ? x * x : std::pow(x, depth_exponent));
   }
   /// Probability that a point seen at incidence theta (rad) drops out, for the spec's theta_max.
   [[nodiscard]] double dropout(double theta, double theta_max) const {
