@@ -20,6 +20,7 @@ set(SIGHTLINE_OCCT_LIBRARIES TKSTEP TKIGES TKXSBase TKShHealing TKMesh TKBO TKPr
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(Open3D REQUIRED)  # libopen3d-dev 0.16: ICP of the check stage only (docs/scan.md)
 if(SIGHTLINE_BUILD_BASELINES)
   find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore)
 endif()
