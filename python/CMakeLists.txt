@@ -11,7 +11,8 @@ set(SIGHTLINE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(_sightline PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SIGHTLINE_PYTHON_DIR}/sightline)
 
 # The package's Python files, copied at build time (and again whenever they change).
-set(SIGHTLINE_PY_FILES sightline/__init__.py sightline/__init__.pyi sightline/py.typed)
+set(SIGHTLINE_PY_FILES sightline/__init__.py sightline/__init__.pyi sightline/py.typed
+                       sightline/batch.py)
 set(copied)
 foreach(f IN LISTS SIGHTLINE_PY_FILES)
   add_custom_command(OUTPUT ${SIGHTLINE_PYTHON_DIR}/${f}

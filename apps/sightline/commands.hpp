@@ -90,4 +90,8 @@ struct ViewCommandOptions {
 int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
 int run_render(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
 
+/// `sightline batch ARGS...`: execs the Python catalogue engine (batch_command.cpp, docs/batch.md);
+/// returns only when that fails.
+int run_batch(const std::vector<std::string>& args);
+
 }  // namespace sightline::cli

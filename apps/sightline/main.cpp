@@ -232,11 +232,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cup", "sphere", "cavity-box", "deep-hole"}));
   example->add_option("-o,--output", output, "Output mesh (PLY, millimetres)")->required();
 
+  // The catalogue engine is Python (docs/batch.md): every word after `batch`, --help included,
+  // goes to it unparsed.
+  auto* batch_cmd = app.add_subcommand(
+      "batch", "Plan a catalogue of parts on one machine or a Dask cluster (docs/batch.md)");
+  batch_cmd->prefix_command();
+  batch_cmd->set_help_flag();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (*batch_cmd) return run_batch(batch_cmd->remaining());
   try {
     if (*inspect) return run_inspect(common, mesh);
     std::signal(SIGINT, on_interrupt);
