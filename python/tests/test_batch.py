@@ -22,6 +22,9 @@ from test_plan import strip_run_dependent
 
 distributed = pytest.importorskip("distributed")
 
+# The searches' wall-clock safety caps raised far above what these parts need, so that no cap
+# binds on a loaded machine and every plan is the same on any machine (plan.json "reproducible").
+CAPS = {"scp_time": "120s", "tour_time": "120s"}
 # Cups, spheres and boxes of several sizes; small samplings keep each plan well under a second.
 FAST_PARTS = [
     ("cup-80", "cup", {"delta": "3mm", "fit": "80mm", "seed": 3, "refine": 2}),
@@ -31,9 +34,11 @@ FAST_PARTS = [
     ("box-120", "cavity-box", {"delta": "3mm", "fit": "120mm", "seed": 7, "refine": 2}),
     ("box-200", "cavity-box", {"delta": "4mm", "fit": "200mm", "seed": 8, "refine": 0}),
 ]
+FAST_PARTS = [(n, s, dict(o, **CAPS)) for n, s, o in FAST_PARTS]
 # Parts of one to a few seconds each, so that a worker can be killed (or the batch interrupted)
 # while it plans.
-SLOW_PARTS = [(f"cup-slow-{i}", "cup", {"delta": "1.5mm", "fit": f"{110 + 10 * i}mm", "seed": i})
+SLOW_PARTS = [(f"cup-slow-{i}", "cup",
+               dict({"delta": "1.5mm", "fit": f"{110 + 10 * i}mm", "seed": i}, **CAPS))
               for i in range(6)]
 
 
@@ -63,7 +68,9 @@ def single_part_plan(cli, mesh, opts, out):
     """The oracle: `sightline plan` of one part (two library threads; the batch plans with one)."""
     subprocess.run([cli, "plan", mesh, "-q", "-o", str(out), "--threads", "2", *cli_args(opts)],
                    check=True, capture_output=True)
-    return strip_run_dependent(json.loads(out.read_text()))
+    doc = json.loads(out.read_text())
+    assert doc["reproducible"]["deterministic"]  # no safety cap bound: any machine, same plan
+    return strip_run_dependent(doc)
 
 
 def read_results(out):
@@ -192,7 +199,10 @@ def slow(tmp_path_factory):
     for name, shape, opts in SLOW_PARTS:
         prep = {k: v for k, v in opts.items() if k in ("delta", "fit", "seed")}
         part = sightline.prepare(str(root / "meshes" / f"{shape}.ply"), **prep)
-        refs[name] = strip_run_dependent(json.loads(sightline.plan(part, seed=opts["seed"]).document()))
+        plan_kw = {k: v for k, v in opts.items() if k not in ("delta", "fit")}
+        doc = json.loads(sightline.plan(part, **plan_kw).document())
+        assert doc["reproducible"]["deterministic"]
+        refs[name] = strip_run_dependent(doc)
     return {"root": root, "catalogue": catalogue, "refs": refs}
 
 
