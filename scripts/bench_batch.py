@@ -16,6 +16,7 @@ Run from the build: PYTHONPATH=build/release/python /usr/bin/python3 scripts/ben
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -34,14 +35,14 @@ CAPS = {"scp_time": "120s", "tour_time": "120s"}
 
 
 def catalogue(folder):
-    """20 parts: cups, spheres and boxes of several sizes at delta 1.5 mm, seeds 1..20."""
+    """20 parts: cups, spheres and boxes of several sizes at delta 1.2 mm, seeds 1..20."""
     os.makedirs(os.path.join(folder, "meshes"), exist_ok=True)
     lines = ["name,mesh,delta,fit,seed,scp-time,tour-time"]
     seed = 1
     for shape, fits in SHAPES:
         sightline.example_mesh(shape).save(os.path.join(folder, "meshes", f"{shape}.ply"))
         for fit in fits:
-            lines.append(f"{shape}-{fit},meshes/{shape}.ply,1.5mm,{fit}mm,{seed},"
+            lines.append(f"{shape}-{fit},meshes/{shape}.ply,1.2mm,{fit}mm,{seed},"
                          f"{CAPS['scp_time']},{CAPS['tour_time']}")
             seed += 1
     path = os.path.join(folder, "catalogue.csv")
@@ -177,6 +178,7 @@ def main():
     if args.out:
         with open(args.out, "w") as f:
             json.dump(result, f, indent=1)
+    shutil.rmtree(work, ignore_errors=True)
     return 0
 
 

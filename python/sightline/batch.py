@@ -458,6 +458,10 @@ def plan_part(spec: dict) -> dict:
         write_atomically(os.path.join(part_dir, PART_MANIFEST), json.dumps(manifest, indent=1))
     except Exception as e:  # the part fails, the batch goes on
         row.update(status="failed", error=_one_line(e), seconds=round(time.perf_counter() - t0, 3))
+        try:  # no plan of older inputs stays behind a failed part
+            _remove_part_dir(part_dir)
+        except OSError:
+            pass
     row["started"], row["finished"] = started, time.time()
     return row
 

@@ -13,6 +13,7 @@ import subprocess
 import sys
 import time
 
+import distributed  # noqa: F401 (python3-distributed, scripts/packages.txt: missing = failure)
 import pytest
 
 import sightline
@@ -20,7 +21,6 @@ from sightline import batch
 from conftest import run_cli
 from test_plan import strip_run_dependent
 
-distributed = pytest.importorskip("distributed")
 
 # The searches' wall-clock safety caps raised far above what these parts need, so that no cap
 # binds on a loaded machine and every plan is the same on any machine (plan.json "reproducible").
