@@ -28,21 +28,21 @@ from sightline import batch
 
 # Parts whose set cover ends by its own stop rule in well under a second (no safety cap binds,
 # so the plans cannot depend on the machine's load); the caps are raised to 120 s anyway.
-SHAPES = [("cup", [120, 130, 140, 150, 160, 170, 190, 200, 210, 220]),
-          ("sphere", [200, 220, 250, 270, 300, 350]),
-          ("cavity-box", [150, 200, 250, 300])]
+SHAPES = [("cup", [120, 130, 140, 150, 160, 170, 180, 190, 200, 220]),
+          ("sphere", [250, 300, 320, 350]),
+          ("cavity-box", [200, 220, 250, 270, 300, 320])]
 CAPS = {"scp_time": "120s", "tour_time": "120s"}
 
 
 def catalogue(folder):
-    """20 parts: cups, spheres and boxes of several sizes at delta 1.2 mm, seeds 1..20."""
+    """20 parts: cups, spheres and boxes of several sizes at delta 1.5 mm, seeds 1..20."""
     os.makedirs(os.path.join(folder, "meshes"), exist_ok=True)
     lines = ["name,mesh,delta,fit,seed,scp-time,tour-time"]
     seed = 1
     for shape, fits in SHAPES:
         sightline.example_mesh(shape).save(os.path.join(folder, "meshes", f"{shape}.ply"))
         for fit in fits:
-            lines.append(f"{shape}-{fit},meshes/{shape}.ply,1.2mm,{fit}mm,{seed},"
+            lines.append(f"{shape}-{fit},meshes/{shape}.ply,1.5mm,{fit}mm,{seed},"
                          f"{CAPS['scp_time']},{CAPS['tour_time']}")
             seed += 1
     path = os.path.join(folder, "catalogue.csv")
@@ -60,17 +60,19 @@ def sequential(entries, out):
     """The same plans one after another, one library thread each, in this process."""
     os.makedirs(out, exist_ok=True)
     t0 = time.perf_counter()
-    per_part, selected = {}, {}
+    per_part, cpu, selected = {}, {}, {}
     for e in entries:
         t = time.perf_counter()
+        c = time.process_time()
         opts = e["options"]
         part = sightline.prepare(e["mesh"], delta=opts["delta"], fit=opts["fit"],
                                  seed=opts["seed"], threads=1)
         plan = sightline.plan(part, seed=opts["seed"], threads=1, **CAPS)
         plan.save(os.path.join(out, e["name"] + ".json"))
         per_part[e["name"]] = time.perf_counter() - t
+        cpu[e["name"]] = time.process_time() - c
         selected[e["name"]] = plan.selected
-    return time.perf_counter() - t0, per_part, selected
+    return time.perf_counter() - t0, per_part, cpu, selected
 
 
 def batched(path, out, workers):
@@ -119,16 +121,20 @@ def main():
             before = load()
             out = os.path.join(work, f"{kind}-{r}")
             if kind == "sequential":
-                wall, per_part, selected = sequential(entries, out)
-                run = {"kind": kind, "wall_seconds": wall, "part_seconds": per_part}
+                wall, per_part, cpu, selected = sequential(entries, out)
+                run = {"kind": kind, "wall_seconds": wall, "part_seconds": per_part,
+                       "part_cpu_seconds": cpu, "sum_cpu_seconds": sum(cpu.values())}
                 reference = reference or selected
                 assert selected == reference
             else:
                 wall, summary, rows = batched(path, out, args.workers)
                 work_s = sum(row["seconds"] for row in rows.values())
                 t = summary["timings"]
+                cpu = {task["part"]: task["cpu_seconds"] for task in t["tasks"]}
                 run = {"kind": kind, "wall_seconds": wall, "workers": t["workers"],
                        "part_seconds": {n: row["seconds"] for n, row in rows.items()},
+                       "part_cpu_seconds": cpu, "sum_cpu_seconds": sum(cpu.values()),
+                       "client_cpu_seconds": summary["client_cpu_seconds"],
                        "sum_task_seconds": work_s,
                        "overhead": 1 - work_s / (t["workers"] * wall),
                        "cluster_start_seconds": t["cluster_seconds"],
@@ -167,6 +173,8 @@ def main():
         "speedup_per_pair": pairs, "speedup_median": statistics.median(pairs),
         "overhead_median": statistics.median(r["overhead"] for r in bat),
         "overhead_after_start_median": statistics.median(r["overhead_after_start"] for r in bat),
+        "cpu_ratio_batch_over_sequential": statistics.median(
+            b["sum_cpu_seconds"] / s["sum_cpu_seconds"] for s, b in zip(seq, bat)),
         "sequential_part_seconds_median": statistics.median(per_part),
         "sequential_part_seconds_mean": statistics.mean(
             statistics.mean(r["part_seconds"].values()) for r in seq),

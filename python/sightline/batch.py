@@ -409,6 +409,7 @@ def plan_part(spec: dict) -> dict:
 
     started = time.time()
     t0 = time.perf_counter()
+    cpu0 = time.process_time()  # every thread of the worker process while it runs this task
     name = spec["name"]
     part_dir = os.path.join(spec["out"], "parts", name)
     row = {c: None for c in RESULT_COLUMNS}
@@ -424,6 +425,7 @@ def plan_part(spec: dict) -> dict:
             row.update(manifest["row"])
             row.update(status="skipped", worker=_worker_name())
             row["started"], row["finished"] = started, time.time()
+            row["cpu_seconds"] = time.process_time() - cpu0
             return row
         kinds = option_kinds()
         prep, plan_kw = {}, {}
@@ -463,6 +465,7 @@ def plan_part(spec: dict) -> dict:
         except OSError:
             pass
     row["started"], row["finished"] = started, time.time()
+    row["cpu_seconds"] = time.process_time() - cpu0
     return row
 
 
@@ -503,6 +506,7 @@ class ResultsTable:
         self.order = [e["name"] for e in entries]
         self.last_write = -math.inf
         self.write_seconds = 0.0
+        self.last_write_seconds = 0.0
         self.writes = 0
 
     def update(self, row: dict) -> None:
@@ -515,7 +519,9 @@ class ResultsTable:
         return counts
 
     def maybe_write(self, now: float) -> None:
-        if now - self.last_write >= self.interval:
+        # At most once per `interval`, and never more than a tenth of the client's time (a
+        # 10 000-row table takes about 0.1 s to write).
+        if now - self.last_write >= max(self.interval, 10 * self.last_write_seconds):
             self.write(now)
 
     def write(self, now: Optional[float] = None) -> None:
@@ -531,7 +537,8 @@ class ResultsTable:
                "catalogue": self.catalogue, "counts": self.counts(), "parts": rows}
         write_atomically(os.path.join(self.out, "results.json"), json.dumps(doc, indent=1))
         self.last_write = time.monotonic() if now is None else now
-        self.write_seconds += time.perf_counter() - t0
+        self.last_write_seconds = time.perf_counter() - t0
+        self.write_seconds += self.last_write_seconds
         self.writes += 1
 
 
@@ -696,6 +703,7 @@ def run_batch(catalogue: str, out: str, scheduler: Optional[str] = None,
     import sightline
 
     t_start = time.perf_counter()
+    cpu_start = time.process_time()
     entries = load_catalogue(catalogue, defaults)
     if workers is None:
         workers = os.cpu_count() or 1
@@ -757,8 +765,10 @@ def run_batch(catalogue: str, out: str, scheduler: Optional[str] = None,
                               "cluster_seconds": t_submit - t_cluster,
                               "tasks_seconds": t_done - t_submit,
                               "workers": n_workers,
-                              "task_starts": [r.get("started") for r in rows],
-                              "task_ends": [r.get("finished") for r in rows]}
+                              "tasks": [{k: r.get(k) for k in ("part", "status", "seconds",
+                                                               "cpu_seconds", "started",
+                                                               "finished", "worker")}
+                                        for r in rows]}
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -781,6 +791,7 @@ def run_batch(catalogue: str, out: str, scheduler: Optional[str] = None,
     counts = table.counts()
     summary.update(counts=counts, parts=[table.rows[n] for n in table.order],
                    seconds=time.perf_counter() - t_start,
+                   client_cpu_seconds=time.process_time() - cpu_start,
                    table_writes=table.writes, table_write_seconds=table.write_seconds)
     if interrupted:
         summary["exit"] = EXIT_INTERRUPTED
