@@ -791,9 +791,10 @@ def run_batch(catalogue: str, out: str, scheduler: Optional[str] = None,
         interrupted = True
     finally:
         try:
-            if futures and client is not None:
+            pending = [f for f in futures if not f.done()]
+            if pending and client is not None:
                 try:
-                    client.cancel(futures)
+                    client.cancel(pending)
                 except Exception:
                     pass
             if own_client and client is not None:
@@ -905,6 +906,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # the process was started with SIGINT ignored (a background job of a script).
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, _terminate)
+    # distributed 2022.12's Client.close can leave an internal timeout future unretrieved, which
+    # asyncio reports on stderr at exit ("Future exception was never retrieved"): not ours to say.
+    logging.getLogger("asyncio").setLevel(logging.CRITICAL)
     if args.scheduler and args.workers:
         parser.error("--workers is for the embedded cluster; with --scheduler the cluster's "
                      "workers are used")
