@@ -133,4 +133,8 @@ PartPlan plan_measured(const Part& part, const PlanSettings& settings, const std
 /// library's RunControl (scan and check commands).
 RunControl progress_control(bool quiet, const CancelToken* cancel);
 
+/// `sightline batch ARGS...`: execs the Python catalogue engine (batch_command.cpp, docs/batch.md);
+/// returns only when that fails.
+int run_batch(const std::vector<std::string>& args);
+
 }  // namespace sightline::cli

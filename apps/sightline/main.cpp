@@ -295,6 +295,13 @@ int main(int argc, char** argv) {
                    "drilled-plate) a STEP or IGES file")
       ->required();
 
+  // The catalogue engine is Python (docs/batch.md): every word after `batch`, --help included,
+  // goes to it unparsed.
+  auto* batch_cmd = app.add_subcommand(
+      "batch", "Plan a catalogue of parts on one machine or a Dask cluster (docs/batch.md)");
+  batch_cmd->prefix_command();
+  batch_cmd->set_help_flag();
+
   // A mistyped command is named as such (CLI11 would say "a subcommand is required").
   std::string names;
   bool known = false;
@@ -312,6 +319,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (*batch_cmd) return run_batch(batch_cmd->remaining());
   try {
     if (*inspect) return run_inspect(common, mesh);
     std::signal(SIGINT, on_interrupt);
