@@ -10,9 +10,31 @@
 
 namespace sightline {
 
+/// `text` with control bytes (below 0x20, and 0x7f) written as \xNN: one printable line,
+/// whatever a corrupt file put into it (an escape sequence, a newline). UTF-8 passes unchanged.
+[[nodiscard]] inline std::string one_line(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (byte < 0x20 || byte == 0x7f) {
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+/// Its message is always one printable line (one_line): bytes a file contributed through any
+/// path (a YAML scalar, a JSON parser's "last read", a file name) cannot garble the terminal.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& message) : std::runtime_error(one_line(message)) {}
+  explicit Error(const char* message) : Error(std::string(message)) {}
 };
 
 /// "file: problem" (or just "problem" when file is empty).
