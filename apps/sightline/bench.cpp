@@ -122,6 +122,7 @@ int run_bench(const CommonOptions& common, const BenchCommandOptions& bench,
                   {"run", run},
                   {"points", part.points().size()},
                   {"viewpoints_simulated", plan.candidates.views.size()},
+                  {"poses_simulated", plan.poses_simulated},
                   {"rays_cast", plan.rays_cast},
                   {"evaluation", document["evaluation"]},
                   {"timings", document["timings"]}};

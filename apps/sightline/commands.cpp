@@ -326,10 +326,11 @@ int run_plan(const CommonOptions& common, const std::string& mesh_path, const Pl
     print_json(summary);
   } else {
     std::cout << fmt::format(
-        "{}: {} points, {} viewpoints simulated, C2 {:.3f} C4 {:.3f} C6 {:.3f} "
-        "AUC {:.3f}, {:.3f} s\n",
-        mesh_path, part.points().size(), vp.candidates.views.size(), vp.evaluation.c2,
-        vp.evaluation.c4, vp.evaluation.c6, vp.evaluation.auc, vp.timings.total);
+        "{}: {} points, {} candidate views ({} poses simulated, {:.2f} M rays), C2 {:.3f} C4 "
+        "{:.3f} C6 {:.3f} AUC {:.3f}, {:.3f} s\n",
+        mesh_path, part.points().size(), vp.candidates.views.size(), vp.poses_simulated,
+        1e-6 * double(vp.rays_cast), vp.evaluation.c2, vp.evaluation.c4, vp.evaluation.c6,
+        vp.evaluation.auc, vp.timings.total);
     if (plan.selection) {
       std::cout << fmt::format(
           "selected {} views covering {:.2f} % ({}), tour {:.1f} s\n",

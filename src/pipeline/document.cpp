@@ -97,7 +97,9 @@ json views_json(const PartPlan& plan) {
   doc["greedy"] = {
       {"sequence", vp.greedy.views}, {"gains", vp.greedy.gains}, {"coverage", vp.greedy.curve}};
   doc["evaluation"] = evaluation_json(vp.evaluation);
-  json stats = {{"viewpoints_simulated", vp.candidates.views.size()},
+  json stats = {{"viewpoints_simulated", vp.candidates.views.size()},  // the candidates
+                {"candidates", vp.candidates.views.size()},
+                {"poses_simulated", vp.poses_simulated},
                 {"rays_cast", vp.rays_cast},
                 {"union_coverage", a.total_coverage()}};
   if (o.method == ViewMethod::kSparse) {

@@ -95,6 +95,8 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
       plan.rays_cast += plan.refinement_stats.rays_cast;
       plan.timings.refinement = plan.refinement_stats.seconds;
     }
+    plan.poses_simulated =
+        plan.sampling_stats.views_simulated + plan.refinement_stats.views_simulated;
   } else {
 #ifdef SIGHTLINE_HAVE_BASELINES
     BaselineOptions bo = options.baseline;
@@ -110,6 +112,7 @@ ViewPlan plan_views(const TriangleMesh& mesh, const SimulationScene& scene,
     SimulationResult sim = simulate_views(scene, scanner, bv.views, sim_options);
     plan.timings.simulation = seconds_since(ts);
     plan.rays_cast = sim.rays_cast;
+    plan.poses_simulated = bv.views.size();
     plan.candidates.views = std::move(bv.views);
     plan.candidates.visibility = std::move(sim.visibility);
 #endif

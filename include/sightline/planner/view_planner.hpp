@@ -50,6 +50,9 @@ struct ViewPlan {
   std::size_t baseline_requested = 0;  ///< baselines only: n_cams
   std::size_t decimated_faces = 0;     ///< baselines only
   std::size_t rays_cast = 0;
+  /// Every pose whose rays were cast densely: the candidates plus, with the sparse method, the
+  /// poses the selection simulated and the refinement's climbs tried (more than the candidates).
+  std::size_t poses_simulated = 0;
   ViewPlanTimings timings;
 };
 
