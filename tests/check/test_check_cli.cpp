@@ -2,6 +2,8 @@
 // --measured on a generated part, and bad input refused with one line naming the file.
 #include <gtest/gtest.h>
 
+#include "testing/cli_run.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,28 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using sightline::testing::CliRun;
 
 CliRun run(const std::string& args) {
-  static int counter = 0;
-  const fs::path err_file =
-      fs::temp_directory_path() /
-      ("sightline_check_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
-  CliRun r{};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  fs::remove(err_file);
-  return r;
+  return sightline::testing::run_cli(SIGHTLINE_CLI, args);
 }
 
 json read_json(const fs::path& p) {

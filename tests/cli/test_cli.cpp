@@ -1,6 +1,8 @@
 // The command line as a user meets it: exit codes, one-line errors naming the file, no partial
 // output, machine-readable summaries.
 #include <gtest/gtest.h>
+
+#include "testing/cli_run.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,29 +26,10 @@ using namespace sightline;
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using sightline::testing::CliRun;
 
 CliRun run(const std::string& args) {
-  static int counter = 0;
-  // Unique per process too: ctest runs the tests of this binary in parallel processes.
-  const fs::path err_file =
-      fs::temp_directory_path() /
-      ("sightline_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string cmd = std::string(SIGHTLINE_CLI) + " " + args + " 2>" + err_file.string();
-  CliRun r{};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  fs::remove(err_file);
-  return r;
+  return sightline::testing::run_cli(SIGHTLINE_CLI, args);
 }
 
 class Cli : public ::testing::Test {
