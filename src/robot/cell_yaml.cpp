@@ -404,7 +404,22 @@ void read_controller(const Reader& rd, const YAML::Node& root, Cell& cell) {
 
 }  // namespace
 
+namespace {
+Cell read_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh);
+}  // namespace
+
 Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh) {
+  try {
+    return read_cell(path, part_mesh);
+  } catch (const YAML::Exception& e) {  // e.g. a key that is a list, not a word (found by fuzzing)
+    throw Error(with_file(path.string(),
+                          "YAML error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg));
+  }
+}
+
+namespace {
+
+Cell read_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh) {
   const Reader rd{path.string(), path.parent_path()};
   YAML::Node root;
   try {
@@ -465,6 +480,8 @@ Cell load_cell(const std::filesystem::path& path, const TriangleMesh& part_mesh)
   if (auto e = cell.validate(); !e.empty()) throw Error(with_file(path.string(), e));
   return cell;
 }
+
+}  // namespace
 
 std::vector<std::string> bundled_cells(const std::filesystem::path& data_dir) {
   std::vector<std::string> out;

@@ -279,7 +279,13 @@ ScannerModel load_scanner_yaml(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     loader.fail(e.what());
   }
-  ScannerModel s = loader.scanner(root, path.stem().string());
+  ScannerModel s;
+  try {
+    s = loader.scanner(root, path.stem().string());
+  } catch (const YAML::Exception& e) {  // e.g. a key that is a list, not a word (found by fuzzing)
+    loader.fail("line " + std::to_string(e.mark.line + 1) + ", column " +
+                std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
   if (const std::string why = s.validate(); !why.empty()) loader.fail(why);
   return s;
 }

@@ -73,6 +73,7 @@ const Case kCases[] = {
   {"SampleSensorYamlMissingField", "sample {d}/cup.ply --sensor {d}/nofrustum.yaml -o {d}/o.ply -q", "nofrustum.yaml"},
   {"SampleSensorYamlSyntax", "sample {d}/cup.ply --sensor {d}/syntax.yaml -o {d}/o.ply -q", "syntax.yaml"},
   {"SampleSensorYamlUnknownKey", "sample {d}/cup.ply --sensor {d}/typo_sensor.yaml -o {d}/o.ply -q", "typo_sensor.yaml"},
+  {"SampleSensorYamlListAsKey", "sample {d}/cup.ply --sensor {d}/listkey_sensor.yaml -o {d}/o.ply -q", "listkey_sensor.yaml: line 2"},
   {"SampleThetaTooLarge", "sample {d}/cup.ply --theta-max 100deg -o {d}/o.ply -q", "--theta-max"},
   {"SampleThetaNegative", "sample {d}/cup.ply --theta-max=-5deg -o {d}/o.ply -q", "--theta-max"},
   {"SampleMissingMesh", "sample {d}/missing.ply -o {d}/o.ply -q", "missing.ply"},
@@ -121,6 +122,7 @@ const Case kCases[] = {
   {"PlanOutputOntoFolder", "plan {d}/cup.ply -o {d}/models_ok -q", "models_ok"},
   {"PlanCellUnknownKey", "plan {d}/cup.ply --cell {d}/typo_cell.yaml -o {d}/p.json -q", "typo_cell.yaml"},
   {"PlanCellYamlSyntax", "plan {d}/cup.ply --cell {d}/syntax.yaml -o {d}/p.json -q", "syntax.yaml"},
+  {"PlanCellListAsKey", "plan {d}/cup.ply --cell {d}/listkey_cell.yaml -o {d}/p.json -q", "listkey_cell.yaml: YAML error at line 1"},
   {"PlanCellMissingUrdf", "plan {d}/cup.ply --cell {d}/nourdf_cell.yaml -o {d}/p.json -q", "nourdf_cell.yaml"},
   {"PlanMissingMesh", "plan {d}/missing.ply -q", "missing.ply"},
   {"PlanBadSensor", "plan {d}/cup.ply --sensor {d}/nofrustum.yaml -q", "nofrustum.yaml"},
@@ -251,6 +253,9 @@ class CliRejects : public ::testing::TestWithParam<Case> {
     std::ifstream sensor(fs::path(SIGHTLINE_SOURCE_DIR) / "data/sensors/gocator3520.yaml");
     std::string s((std::istreambuf_iterator<char>(sensor)), {});
     write(d / "typo_sensor.yaml", s + "colour: red\n");
+    // Found by fuzzing: a key that is a list made yaml-cpp's conversion error escape raw.
+    write(d / "listkey_sensor.yaml", "name: x\n? [a, b]\n: 1\n");
+    write(d / "listkey_cell.yaml", "? [a, b]\n: 1\nname: x\n");
     std::ifstream cell(fs::path(SIGHTLINE_SOURCE_DIR) / "data/cells/abb-dual.yaml");
     std::string c((std::istreambuf_iterator<char>(cell)), {});
     const std::string robots = (fs::path(SIGHTLINE_SOURCE_DIR) / "data/robots").string();
