@@ -32,7 +32,7 @@ int run_check(const CommonOptions& common, const CheckCommandOptions& c,
     regions.replace_filename(regions.stem().string() + "_unmeasured.ply");
   }
   io::check_output_path(regions);
-  const RunControl control = progress_control(common.quiet, cancel);
+  const RunControl control = run_control(common.quiet, cancel);
   std::optional<std::filesystem::path> plan;
   if (!c.plan.empty()) plan = c.plan;
   const CheckRun run = run_scan_check(c.mesh, c.scans, plan, settings, o, control);

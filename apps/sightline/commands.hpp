@@ -129,10 +129,6 @@ int run_check(const CommonOptions& common, const CheckCommandOptions& c, const C
 PartPlan plan_measured(const Part& part, const PlanSettings& settings, const std::string& check,
                        const RunControl& control);
 
-/// Progress lines on stderr ("[sightline] ...", none when quiet) and the cancel token, for the
-/// library's RunControl (scan and check commands).
-RunControl progress_control(bool quiet, const CancelToken* cancel);
-
 /// `sightline batch ARGS...`: execs the Python catalogue engine (batch_command.cpp, docs/batch.md);
 /// returns only when that fails.
 int run_batch(const std::vector<std::string>& args);

@@ -1,6 +1,5 @@
 // sightline: the command line. Parsing only (CLI11 lives in this one translation unit); the work
 // is in commands.cpp and the library.
-#include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
 #include <charconv>
@@ -339,12 +338,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // One printable line whatever the message holds (bytes from a corrupt file are quoted by
     // the readers already; this is the last guard).
-    std::string line;
-    for (const char ch : std::string(e.what())) {
-      const auto b = static_cast<unsigned char>(ch);
-      line += (b < 0x20 || b == 0x7f) ? fmt::format("\\x{:02x}", b) : std::string(1, ch);
-    }
-    std::fprintf(stderr, "sightline: error: %s\n", line.c_str());
+    std::fprintf(stderr, "sightline: error: %s\n", sightline::one_line(e.what()).c_str());
     return 1;
   }
   return 0;

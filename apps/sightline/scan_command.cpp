@@ -13,16 +13,6 @@
 
 namespace sightline::cli {
 
-RunControl progress_control(bool quiet, const CancelToken* cancel) {
-  RunControl control;
-  control.cancel = cancel;
-  if (!quiet)
-    control.progress = [](const std::string& m) {
-      std::fputs(("[sightline] " + m + "\n").c_str(), stderr);
-    };
-  return control;
-}
-
 int run_scan(const CommonOptions& common, const ScanCommandOptions& s, const CancelToken* cancel) {
   ScanOptions o;
   o.subsample = s.subsample;
@@ -56,7 +46,7 @@ int run_scan(const CommonOptions& common, const ScanCommandOptions& s, const Can
     if (!fs::is_directory(parent, ec))
       throw Error(with_file(s.output, "its parent folder does not exist"));
   }
-  const RunControl control = progress_control(common.quiet, cancel);
+  const RunControl control = run_control(common.quiet, cancel);
   const PlanScan scan = scan_plan(s.plan, o, control);
   const auto files = write_plan_scan(s.output, scan);
   control.say(fmt::format("wrote {} files into {}", files.size(), s.output));

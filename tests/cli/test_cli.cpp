@@ -2,9 +2,9 @@
 // output, machine-readable summaries.
 #include <gtest/gtest.h>
 
-#include "testing/cli_run.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
+#include "testing/cli_run.hpp"
 
 #include <chrono>
 #include <csignal>

@@ -167,9 +167,9 @@ struct CliRun {
 
 CliRun run(const std::string& args) {
   static int counter = 0;
-  const fs::path err_file = fs::temp_directory_path() / ("sightline_rej_err_" +
-                                                         std::to_string(::getpid()) + "_" +
-                                                         std::to_string(counter++));
+  const fs::path err_file =
+      fs::temp_directory_path() /
+      ("sightline_rej_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const std::string cmd =
       std::string(SIGHTLINE_CLI) + " " + args + " </dev/null >/dev/null 2>" + err_file.string();
   CliRun r;
@@ -240,7 +240,8 @@ class CliRejects : public ::testing::TestWithParam<Case> {
     ::mkfifo((d / "fifo.ply").c_str(), 0600);
     // Views files.
     write(d / "notjson.json", "{ this is not json");
-    write(d / "huge.json", R"({"views": [{"position": [1e999, 0, 0], "orientation": [0, 0, 0, 1]}]})");
+    write(d / "huge.json",
+          R"({"views": [{"position": [1e999, 0, 0], "orientation": [0, 0, 0, 1]}]})");
     write(d / "emptyviews.json", R"({"views": []})");
     write(d / "array.json", "[1, 2, 3]");
     write(d / "noorient.json", R"({"views": [{"position": [0, 0, 0.5]}]})");
@@ -259,8 +260,7 @@ class CliRejects : public ::testing::TestWithParam<Case> {
     std::ifstream cell(fs::path(SIGHTLINE_SOURCE_DIR) / "data/cells/abb-dual.yaml");
     std::string c((std::istreambuf_iterator<char>(cell)), {});
     const std::string robots = (fs::path(SIGHTLINE_SOURCE_DIR) / "data/robots").string();
-    for (std::size_t at; (at = c.find("../robots")) != std::string::npos;)
-      c.replace(at, 9, robots);
+    for (std::size_t at; (at = c.find("../robots")) != std::string::npos;) c.replace(at, 9, robots);
     write(d / "typo_cell.yaml", c + "colour: red\n");
     std::string nourdf = c;
     nourdf.replace(nourdf.find("abb_irb4600_60_205.urdf"), 23, "nosuch.urdf");
@@ -272,8 +272,8 @@ class CliRejects : public ::testing::TestWithParam<Case> {
     fs::copy_file(d / "cup.ply", d / "models_ok" / "cup.ply");
     fs::copy_file(d / "cup.ply", d / "models_bad" / "a_cup.ply");
     write(d / "models_bad" / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\n");
-    const std::string plan = "plan " + (d / "cup.ply").string() +
-                             " --delta 4mm --refine 0 -q -o " + (d / "plan.json").string();
+    const std::string plan = "plan " + (d / "cup.ply").string() + " --delta 4mm --refine 0 -q -o " +
+                             (d / "plan.json").string();
     ASSERT_EQ(std::system((std::string(SIGHTLINE_CLI) + " " + plan + " >/dev/null").c_str()), 0);
     std::ifstream pf(d / "plan.json");
     std::string doc((std::istreambuf_iterator<char>(pf)), {});
@@ -303,7 +303,8 @@ TEST_P(CliRejects, OneLineNamingTheProblemAndNothingWritten) {
   for (const char ch : r.err) lines += ch == '\n';
   EXPECT_EQ(lines, 1u) << r.err;
   const std::string expected = expand(c.expected);
-  EXPECT_NE(r.err.find(expected), std::string::npos) << "expected '" << expected << "' in: " << r.err;
+  EXPECT_NE(r.err.find(expected), std::string::npos)
+      << "expected '" << expected << "' in: " << r.err;
   for (const char ch : r.err) {
     const auto b = static_cast<unsigned char>(ch);
     EXPECT_TRUE(ch == '\n' || (b >= 0x20 && b < 0x7f)) << "unprintable byte " << int(b);

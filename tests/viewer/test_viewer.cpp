@@ -2,9 +2,9 @@
 // plan files read back (good and bad), and the command line's view/render on bad input.
 #include <gtest/gtest.h>
 
-#include "testing/cli_run.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
+#include "testing/cli_run.hpp"
 
 #include <array>
 #include <cmath>

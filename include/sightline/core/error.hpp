@@ -12,19 +12,25 @@ namespace sightline {
 
 /// `text` with control bytes (below 0x20, and 0x7f) written as \xNN: one printable line,
 /// whatever a corrupt file put into it (an escape sequence, a newline). UTF-8 passes unchanged.
-[[nodiscard]] inline std::string one_line(std::string_view text) {
+/// Appends `ch`, or "\xNN" when `escape` says so.
+inline void append_escaped(std::string& out, char ch, bool escape) {
   static constexpr char kHex[] = "0123456789abcdef";
+  if (!escape) {
+    out += ch;
+    return;
+  }
+  const auto byte = static_cast<unsigned char>(ch);
+  out += "\\x";
+  out += kHex[byte >> 4];
+  out += kHex[byte & 15];
+}
+
+[[nodiscard]] inline std::string one_line(std::string_view text) {
   std::string out;
   out.reserve(text.size());
   for (const char ch : text) {
     const auto byte = static_cast<unsigned char>(ch);
-    if (byte < 0x20 || byte == 0x7f) {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 15];
-    } else {
-      out += ch;
-    }
+    append_escaped(out, ch, byte < 0x20 || byte == 0x7f);
   }
   return out;
 }
@@ -46,23 +52,15 @@ class Error : public std::runtime_error {
 /// printable ASCII written as \xNN (so an escape sequence or a newline in a corrupt file cannot
 /// garble the terminal or split the line), cut after `max_chars` characters with "...".
 [[nodiscard]] inline std::string quoted(std::string_view text, std::size_t max_chars = 40) {
-  static constexpr char kHex[] = "0123456789abcdef";
   std::string out = "'";
   std::size_t shown = 0;
   for (const char ch : text) {
-    if (shown == max_chars) {
+    if (shown++ == max_chars) {
       out += "...";
       break;
     }
     const auto byte = static_cast<unsigned char>(ch);
-    if (byte >= 0x20 && byte < 0x7f) {
-      out += ch;
-    } else {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 15];
-    }
-    ++shown;
+    append_escaped(out, ch, byte < 0x20 || byte >= 0x7f);
   }
   return out + "'";
 }
