@@ -2,6 +2,8 @@
 // "tristrips" (vertex_indices with -1 restarting a strip, alternating winding). Other elements
 // and properties are skipped.
 #include <bit>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -341,6 +343,12 @@ RawMesh read_ply(std::string_view data) {
         for (std::uint64_t j = 0; j < n; ++j) {
           double v = 0.0;
           if (!src.value(p.value_type, v)) throw Error(truncated(e, i));
+          if (!(std::fabs(v) < 0x1p62)) {  // beyond int64 (or NaN): the cast would be UB
+            char shown[32];
+            std::snprintf(shown, sizeof shown, "%g", v);
+            throw Error((is_face ? "face " : "tristrip ") + std::to_string(i) + " has index " +
+                        shown + " but the mesh has " + std::to_string(nv) + " vertices");
+          }
           auto idx = static_cast<std::int64_t>(v);
           if (v != static_cast<double>(idx)) {
             throw Error(e.name + " " + std::to_string(i) + ": index " + std::to_string(v) +

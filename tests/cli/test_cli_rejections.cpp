@@ -41,6 +41,7 @@ const Case kCases[] = {
   {"InspectEscapeBytes", "inspect {d}/esc.ply", "\\x1b[31mjunk"},
   {"InspectTruncatedBinary", "inspect {d}/trunc.ply", "trunc.ply: "},
   {"InspectIndexOutOfRange", "inspect {d}/badidx.ply", "face 0 has index 7"},
+  {"InspectIndexBeyondInt64", "inspect {d}/hugeidx.ply", "face 0 has index 4e+102"},
   {"InspectNanVertex", "inspect {d}/nan.obj", "non-finite"},
   {"InspectStlJunk", "inspect {d}/junk.stl", "expected 'vertex'"},
   {"InspectOffBadCount", "inspect {d}/badcount.off", "bad count"},
@@ -226,6 +227,10 @@ class CliRejects : public ::testing::TestWithParam<Case> {
           "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
           "float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 "
           "0\n0 1 0\n3 0 1 7\n");
+    write(d / "hugeidx.ply",
+          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
+          "float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 "
+          "0\n0 1 0\n3 0 1 4e102\n");
     write(d / "nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n");
     write(d / "junk.stl", "solid x\n facet normal 0 0 1\n outer loop\n junk\n");
     write(d / "badcount.off", "OFF\nthree 1 0\n");
