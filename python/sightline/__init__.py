@@ -23,7 +23,7 @@ Design notes: docs/python.md.
 from __future__ import annotations
 
 import os as _os
-from typing import Callable, Optional, Union
+from typing import Callable, Iterable, Optional, Union
 
 from . import _sightline
 from ._sightline import Mesh, Part, Plan, SimulationResult, parse_angle, parse_duration, parse_length
@@ -104,6 +104,15 @@ def _number(flag: str, value) -> float:
         raise ValueError(f"{flag} must be a number, got {value!r}") from None
 
 
+def _face_ids(value) -> list:
+    """--faces: None, or face ids (integers; numpy integers and arrays too)."""
+    if value is None:
+        return []
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise ValueError(f"--faces must be a list of face ids (e.g. [3, 7]), got {value!r}")
+    return [_integer("--faces", f) for f in value]
+
+
 def _path(value) -> str:
     return _os.fspath(value)
 
@@ -148,12 +157,17 @@ def prepare(
     threads: int = 0,
     name: Optional[str] = None,
     progress: Progress = None,
+    chordal: Optional[Quantity] = None,
+    angular: Quantity = "10deg",
+    faces: Optional[Iterable[int]] = None,
 ) -> Part:
     """Prepares a part: reads (or takes) the mesh, cleans and scales it, loads the sensor, samples
     the surface at `delta` and builds the ray caster, as ``sightline plan`` does first.
 
     Args:
-        mesh: a mesh file path, or a Mesh (e.g. ``sightline.Mesh(vertices, triangles)``).
+        mesh: a mesh file path (PLY, OBJ, STL, OFF, ...; or a CAD file, .step .stp .iges .igs,
+            tessellated with `chordal` and `angular`, units from the file), or a Mesh (e.g.
+            ``sightline.Mesh(vertices, triangles)``).
         delta: --delta, the largest allowed point spacing ("1mm" or 0.001).
         fit: --fit; None keeps the size.
         units: --units of the coordinates, "mm" or "m"; None: "mm" for a file, the Mesh's own
@@ -166,10 +180,18 @@ def prepare(
         name: the name that stands for the file in messages and plan.json (a Mesh only;
             default the Mesh's name).
         progress: optional callable receiving one-line progress messages (on this thread).
+        chordal: --chordal, CAD tessellation: the largest facet-to-surface distance at the
+            part's final size ("0.1mm" or 1e-4); None: delta / 10.
+        angular: --angular, CAD tessellation: the largest angle between neighbouring facets.
+        faces: --faces, the target faces (ids as ``Part.faces`` and ``sightline inspect`` list
+            them, e.g. [3, 7]): only their points are planned for, the other faces still
+            occlude; None or [] = every face.
 
     Returns:
-        A Part. Raises ValueError, FileNotFoundError or RuntimeError with the command line's
-        message; KeyboardInterrupt when interrupted.
+        A Part (``Part.faces``: per face its area, triangles and points; ``Part.point_faces``:
+        the face of every point; ``Part.cad``: how a CAD file was read). Raises ValueError,
+        FileNotFoundError or RuntimeError with the command line's message; KeyboardInterrupt
+        when interrupted.
     """
     settings = {
         "units": units if units is not None else (mesh.units if isinstance(mesh, Mesh) else "mm"),
@@ -180,6 +202,9 @@ def prepare(
         "theta_max": _angle("--theta-max", theta_max),
         "seed": _integer("--seed", seed),
         "threads": _integer("--threads", threads),
+        "chordal": 0.0 if chordal is None else _length("--chordal", chordal),
+        "angular": _angle("--angular", angular),
+        "faces": _face_ids(faces),
     }
     if isinstance(mesh, Mesh):
         return _sightline._prepare_mesh(mesh, settings, name if name else mesh.name, progress)
@@ -370,7 +395,15 @@ def _plan_cell(self: Plan) -> Optional[dict]:
     return _plan_dict(self).get("cell")
 
 
+def _plan_faces(self: Plan) -> list:
+    """Per face of a CAD part, as plan.json's input.faces: id, surface, area_m2, mesh_area_m2,
+    triangles, points, target, solid, and covered / coverage by the selected views (None for a
+    face outside faces=, or without a selection); [] for a mesh without faces."""
+    return _plan_dict(self)["input"].get("faces", [])
+
+
 Part.simulate = _part_simulate
+Plan.faces = property(_plan_faces)
 Plan.cover = property(_plan_cover)
 Plan.tour = property(_plan_tour)
 Plan.cell = property(_plan_cell)

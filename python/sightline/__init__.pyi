@@ -1,7 +1,7 @@
 """Type stubs of the sightline package (the C++ classes come from sightline._sightline)."""
 
 import os
-from typing import Any, Callable, List, Optional, Union
+from typing import Any, Callable, Iterable, List, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -100,6 +100,17 @@ class Part:
     def sampling_seconds(self) -> float: ...
     @property
     def mesh_stats(self) -> dict: ...
+    @property
+    def faces(self) -> List[dict]:
+        """Per CAD face: id, surface, area_m2, mesh_area_m2, triangles, points, target, solid."""
+    @property
+    def point_faces(self) -> npt.NDArray[np.uint32]:
+        """(n,) read-only view: the face of each point."""
+    @property
+    def cad(self) -> Optional[dict]:
+        """How the CAD file was read (plan.json input.cad), or None for a mesh."""
+    @property
+    def warnings(self) -> List[str]: ...
     def view(plan_json: str | os.PathLike, output: str | os.PathLike,
          progress: Progress = ...) -> dict:
     """Write the self-contained 3-D viewer (HTML) of a saved plan.json; returns its figures."""
@@ -171,6 +182,9 @@ class Plan:
     def cover(self) -> Optional[dict]:
         """The set cover as plan.json reports it."""
     @property
+    def faces(self) -> List[dict]:
+        """Per CAD face as plan.json input.faces, with covered / coverage."""
+    @property
     def tour(self) -> Optional[dict]:
         """The tour as plan.json reports it."""
     @property
@@ -203,8 +217,11 @@ def prepare(
     threads: int = 0,
     name: Optional[str] = None,
     progress: Progress = None,
+    chordal: Optional[Quantity] = None,
+    angular: Quantity = "10deg",
+    faces: Optional[Iterable[int]] = None,
 ) -> Part:
-    """Prepares a part: mesh, sensor, surface points, ray caster."""
+    """Prepares a part: mesh (or CAD file), sensor, surface points, ray caster."""
 
 def simulate(
     part: Part,

@@ -56,9 +56,10 @@ PyObject* exception_for(const std::string& message) {
       message.compare(message.size() - missing.size(), missing.size(), missing) == 0)
     return PyExc_FileNotFoundError;
   if (message.rfind("--", 0) == 0 || message.rfind("unknown ", 0) == 0 ||
-      message.rfind("'", 0) == 0 || message.find(": no such cell") != std::string::npos)
+      message.rfind("'", 0) == 0 || message.find(": no such cell") != std::string::npos ||
+      message.find(": --faces") != std::string::npos)
     return PyExc_ValueError;  // a setting (named as the CLI spells it) or a unit that does not
-                              // parse
+                              // parse; "PART: --faces ..." is a face the part does not have
   return PyExc_RuntimeError;
 }
 
@@ -213,6 +214,14 @@ PartSettings part_settings(const py::dict& d) {
   if (seed < 0) raise_setting("--seed must be >= 0, got " + std::to_string(seed));
   s.seed = std::uint64_t(seed);
   s.threads = d["threads"].cast<int>();
+  s.chordal = d["chordal"].cast<double>();
+  s.angular = d["angular"].cast<double>();
+  for (const long long f : d["faces"].cast<std::vector<long long>>()) {
+    if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
+      raise_setting("--faces takes face ids >= 0 (as inspect lists them), got " +
+                    std::to_string(f));
+    s.faces.push_back(std::uint32_t(f));
+  }
   if (auto why = s.validate(); !why.empty()) raise_setting(why);
   return s;
 }
@@ -315,6 +324,8 @@ py::dict part_defaults() {
   d["theta_max"] = s.theta_max;
   d["seed"] = s.seed;
   d["threads"] = s.threads;
+  d["chordal"] = s.chordal;
+  d["angular"] = s.angular;
   return d;
 }
 
@@ -681,6 +692,29 @@ PYBIND11_MODULE(_sightline, m) {
           "mesh_stats",
           [](const Part& p) { return json_loads(mesh_statistics_document(p.mesh_stats())); },
           "Mesh statistics (dict, as in plan.json input.mesh_stats).")
+      .def_property_readonly(
+          "faces", [](const Part& p) { return json_loads(part_faces_document(p)); },
+          "Per CAD face (list of dicts by id, as plan.json input.faces): id, surface, area_m2 "
+          "(exact), mesh_area_m2, triangles, points, target (in faces=), solid; [] for a mesh "
+          "without faces. Plan.faces adds the coverage by the selected views.")
+      .def_property_readonly(
+          "point_faces",
+          [](py::object self) {
+            const auto& f = self.cast<const Part&>().point_faces();
+            return view1<std::uint32_t>(f.data(), f.size(), self);
+          },
+          "(n,) uint32 read-only view: the face of each point (empty without faces).")
+      .def_property_readonly(
+          "cad",
+          [](const Part& p) -> py::object {
+            if (p.cad().format.empty()) return py::none();
+            return json_loads(cad_input_document(p.cad()));
+          },
+          "How the CAD file was read (dict, as plan.json input.cad: format, file_unit, solids, "
+          "..., dropped_faces, chordal_m, angular_deg, warnings), or None for a mesh.")
+      .def_property_readonly(
+          "warnings", [](const Part& p) { return p.warnings(); },
+          "The warnings given while preparing the part (one line each, naming the file).")
       .def("__len__", [](const Part& p) { return p.points().size(); })
       .def("__repr__",
            [](const Part& p) {

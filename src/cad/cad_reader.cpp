@@ -1,6 +1,7 @@
 // read_cad: STEP and IGES through OpenCASCADE 7.6 -> one triangle mesh with a face id per
 // triangle. OpenCASCADE's types stay in this stage's translation units (docs/cad.md).
 #include <fmt/core.h>
+#include <fmt/format.h>
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
@@ -138,8 +139,18 @@ ReadShape read_iges(const std::string& file) {
     throw Error("not a readable IGES file (OpenCASCADE could not parse it)");
   const Handle(IGESData_IGESModel) model = reader.IGESModel();
   if (!model.IsNull()) {
-    const Handle(TCollection_HAsciiString) name = model->GlobalSection().UnitName();
-    if (!name.IsNull()) out.unit = lower(name->ToCString());
+    // The global section's unit flag, named as STEP names units; its unit name when the flag is
+    // 3 ("named in the file") or unknown.
+    static const char* const kUnits[] = {nullptr, "inch",       "millimetre", nullptr,
+                                         "foot",  "mile",       "metre",      "kilometre",
+                                         "mil",   "micrometre", "centimetre", "microinch"};
+    const int flag = model->GlobalSection().UnitFlag();
+    if (flag >= 1 && flag <= 11 && kUnits[flag] != nullptr) {
+      out.unit = kUnits[flag];
+    } else {
+      const Handle(TCollection_HAsciiString) name = model->GlobalSection().UnitName();
+      if (!name.IsNull()) out.unit = lower(name->ToCString());
+    }
   }
   if (reader.NbRootsForTransfer() == 0) throw Error("the IGES file has no shape to transfer");
   reader.TransferRoots();
@@ -376,6 +387,8 @@ CadMesh read_cad(const std::filesystem::path& path, const TessellationOptions& o
 
     const double k = rs.metres_per_unit;
     TriangleMesh& mesh = out.mesh;
+    constexpr std::size_t kListedDropped = 20;  // faces named in the warning
+    std::vector<std::string> dropped;
     std::vector<std::uint32_t> base(faces.size(), 0);
     std::vector<char> meshed(faces.size(), 0);
     for (std::size_t i = 0; i < faces.size(); ++i) {
@@ -395,9 +408,8 @@ CadMesh read_cad(const std::filesystem::path& path, const TessellationOptions& o
       const Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, loc);
       if (tri.IsNull() || tri->NbTriangles() == 0) {
         ++out.stats.dropped_faces;
-        out.warnings.push_back(
-            fmt::format("face {} ({}, {:.6g} mm^2) could not be tessellated: dropped", i,
-                        info.surface, info.area * 1e6));
+        if (dropped.size() < kListedDropped)
+          dropped.push_back(fmt::format("{} ({}, {:.4g} mm^2)", i, info.surface, info.area * 1e6));
         out.faces.push_back(info);
         continue;
       }
@@ -424,6 +436,16 @@ CadMesh read_cad(const std::filesystem::path& path, const TessellationOptions& o
     if (mesh.triangles.empty())
       throw Error(
           fmt::format("OpenCASCADE could not tessellate any of the {} faces", faces.size()));
+    if (out.stats.dropped_faces > 0) {
+      std::string list = fmt::format("{}", fmt::join(dropped, ", "));
+      if (out.stats.dropped_faces > dropped.size())
+        list += fmt::format(" and {} more", out.stats.dropped_faces - dropped.size());
+      out.warnings.push_back(fmt::format(
+          "{} of {} faces could not be tessellated and were dropped (no triangles, no points): "
+          "{} {}",
+          out.stats.dropped_faces, faces.size(), out.stats.dropped_faces == 1 ? "face" : "faces",
+          list));
+    }
     weld_edges(faces, base, meshed, mesh);
     out.stats.tessellation_seconds = since(t_mesh);
   } catch (const Cancelled&) {

@@ -3,6 +3,8 @@
 #include <fmt/core.h>
 #include <unistd.h>
 #include <BRepAlgoAPI_Cut.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepBuilderAPI_MakePolygon.hxx>
 #include <BRepGProp.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeCylinder.hxx>
@@ -10,17 +12,22 @@
 #include <GProp_GProps.hxx>
 #include <IGESControl_Controller.hxx>
 #include <IGESControl_Writer.hxx>
+#include <Interface_Static.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
+#include <STEPControl_Controller.hxx>
 #include <STEPControl_Writer.hxx>
 #include <Standard_Failure.hxx>
+#include <StepData_StepModel.hxx>
 #include <TopExp_Explorer.hxx>
 #include <TopTools_ListOfShape.hxx>
 #include <TopoDS.hxx>
+#include <TopoDS_Compound.hxx>
 #include <TopoDS_Shape.hxx>
 #include <TopoDS_Shell.hxx>
 #include <gp_Ax2.hxx>
+#include <gp_Pln.hxx>
 
 #include <algorithm>
 #include <cmath>
@@ -45,6 +52,28 @@ namespace {
 
 // Millimetres: OpenCASCADE's modelling unit.
 constexpr double kMm = 1e3;
+
+// OpenCASCADE 7.6's STEP writer takes its length unit from the process-wide parameter
+// "write.step.unit" (when the writer is made) and from its model; both are set here, under a
+// lock, and the parameter is put back to millimetres afterwards.
+std::mutex step_unit_mutex;
+
+bool write_step(const TopoDS_Shape& shape, const std::filesystem::path& file,
+                const std::string& unit) {
+  const char* name = unit == "IN" ? "INCH" : unit.c_str();  // OpenCASCADE's spelling
+  const double mm_per_unit = unit == "IN" ? 25.4 : unit == "M" ? 1000.0 : 1.0;
+  STEPControl_Controller::Init();  // registers the parameters
+  std::lock_guard lock(step_unit_mutex);
+  struct Restore {
+    ~Restore() { Interface_Static::SetCVal("write.step.unit", "MM"); }
+  } restore;
+  if (!Interface_Static::SetCVal("write.step.unit", name))
+    throw Error("OpenCASCADE does not take the STEP unit " + unit);
+  STEPControl_Writer writer;
+  writer.Model()->SetWriteLengthUnit(mm_per_unit);
+  return writer.Transfer(shape, STEPControl_AsIs) == IFSelect_RetDone &&
+         writer.Write(file.c_str()) == IFSelect_RetDone;
+}
 
 TopoDS_Shape box(const Vec3& size) {
   return BRepPrimAPI_MakeBox(gp_Pnt(0, 0, 0), size.x() * kMm, size.y() * kMm, size.z() * kMm)
@@ -119,12 +148,34 @@ TopoDS_Shape make(const OpenBox& s) {
   return shell;
 }
 
+TopoDS_Shape make(const BoxWithDegenerateFaces& s) {
+  BRep_Builder builder;
+  TopoDS_Compound part;
+  builder.MakeCompound(part);
+  if (s.box) builder.Add(part, box(s.size));
+  // Each a "triangle" whose corners lie on one line (the middle one last), in the plane z = 0
+  // in front of the box: a closed wire of three edges bounding no area.
+  const double x = s.size.x() * kMm;
+  for (int i = 0; i < s.degenerate; ++i) {
+    const double y = -(10.0 + 5.0 * i);
+    BRepBuilderAPI_MakePolygon wire(gp_Pnt(0, y, 0), gp_Pnt(x, y, 0), gp_Pnt(x / 2, y, 0),
+                                    Standard_True);
+    BRepBuilderAPI_MakeFace face(gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), wire.Wire());
+    if (!face.IsDone()) throw Error("OpenCASCADE could not build the degenerate face");
+    builder.Add(part, face.Face());
+  }
+  return part;
+}
+
 std::string check(const Solid& solid) {
   return std::visit(
       [](const auto& s) -> std::string {
         using T = std::decay_t<decltype(s)>;
         if constexpr (std::is_same_v<T, Cylinder>) {
           if (!(s.radius > 0 && s.height > 0)) return "the cylinder needs radius, height > 0";
+        } else if constexpr (std::is_same_v<T, BoxWithDegenerateFaces>) {
+          if (!(s.size.minCoeff() > 0)) return "the box needs sides > 0";
+          if (s.degenerate < 0 || (s.degenerate == 0 && !s.box)) return "there is nothing to write";
         } else {
           if (!(s.size.minCoeff() > 0)) return "the box needs sides > 0";
           if constexpr (std::is_same_v<T, BoxWithBore>) {
@@ -154,8 +205,6 @@ void write_solid(const Solid& solid, const std::filesystem::path& path, CadForma
   if (const std::string why = check(solid); !why.empty()) throw Error(with_file(name, why));
   if (unit != "MM" && unit != "M" && unit != "IN")
     throw Error(with_file(name, "unit must be MM, M or IN, got '" + unit + "'"));
-  if (format == CadFormat::kStep && unit != "MM")
-    throw Error(with_file(name, "STEP is written in MM only"));
   silence_opencascade();
   // Written beside the target, then renamed (never a half-written file).
   const std::filesystem::path tmp =
@@ -166,9 +215,7 @@ void write_solid(const Solid& solid, const std::filesystem::path& path, CadForma
     const TopoDS_Shape shape = std::visit([](const auto& s) { return make(s); }, solid);
     bool ok = false;
     if (format == CadFormat::kStep) {
-      STEPControl_Writer writer;
-      ok = writer.Transfer(shape, STEPControl_AsIs) == IFSelect_RetDone &&
-           writer.Write(tmp.c_str()) == IFSelect_RetDone;
+      ok = write_step(shape, tmp, unit);
     } else {
       IGESControl_Controller::Init();
       IGESControl_Writer writer(unit.c_str(), 0);  // 0: faces as trimmed surfaces

@@ -434,6 +434,14 @@ std::string mesh_statistics_document(const MeshStatistics& stats) {
   return mesh_stats_json(stats).dump();
 }
 
+std::string cad_input_document(const CadInput& cad) {
+  return cad_json(cad).dump();
+}
+
+std::string part_faces_document(const Part& part) {
+  return faces_json(part.faces(), {}).dump();
+}
+
 namespace {
 
 // The program files an earlier plan document at `plan_json` lists (none when there is no such

@@ -230,18 +230,6 @@ TEST(Cad, IgesOfTheSameSolidGivesTheSameFigures) {
   EXPECT_EQ(read_cad(dir / "bored_inch.iges", o).stats.file_unit, "inch");
 }
 
-TEST(Cad, OpenShellIsKeptWithAWarning) {
-  const fs::path dir = temp_dir("open");
-  write_solid(OpenBox{Vec3(0.04, 0.03, 0.02)}, dir / "open.step", CadFormat::kStep);
-  const CadMesh m = read_cad(dir / "open.step", {});
-  EXPECT_EQ(m.faces.size(), 5U);
-  EXPECT_EQ(m.stats.open_shells, 1U);
-  EXPECT_EQ(m.stats.free_edges, 4U);
-  ASSERT_EQ(m.warnings.size(), 1U);
-  EXPECT_NE(m.warnings[0].find("open (4 free edges)"), std::string::npos) << m.warnings[0];
-  EXPECT_NEAR(m.mesh.area(), 0.04 * 0.03 + 2 * 0.03 * 0.02 + 2 * 0.04 * 0.02, 1e-12);
-}
-
 void expect_error(const fs::path& file, const std::string& words) {
   try {
     (void)read_cad(file, {});
@@ -252,6 +240,101 @@ void expect_error(const fs::path& file, const std::string& words) {
     EXPECT_NE(what.find(words), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   }
+}
+
+// The same solid written by OpenCASCADE in inches and in metres (STEP and IGES): read back, it
+// has the same size in metres as the millimetre file (the box's edges, the faces' exact areas)
+// and the unit the file states is reported.
+TEST(Cad, StepAndIgesInInchesAndMetresReadBackAtTheSameSize) {
+  const fs::path dir = temp_dir("units");
+  TessellationOptions o;
+  o.chordal = 1e-4;
+  write_solid(kBored, dir / "mm.step", CadFormat::kStep, "MM");
+  const CadMesh mm = read_cad(dir / "mm.step", o);
+  EXPECT_EQ(mm.stats.file_unit, "millimetre");
+  const std::vector<double> exact = bored_exact_areas();
+  struct Case {
+    const char* file;
+    CadFormat format;
+    const char* unit;
+    const char* stated;
+  };
+  for (const Case& c : {Case{"in.step", CadFormat::kStep, "IN", "inch"},
+                        Case{"m.step", CadFormat::kStep, "M", "metre"},
+                        Case{"in.igs", CadFormat::kIges, "IN", "inch"},
+                        Case{"mm.igs", CadFormat::kIges, "MM", "millimetre"},
+                        Case{"m.igs", CadFormat::kIges, "M", "metre"}}) {
+    SCOPED_TRACE(c.file);
+    write_solid(kBored, dir / c.file, c.format, c.unit);
+    const CadMesh m = read_cad(dir / c.file, o);
+    EXPECT_EQ(m.stats.file_unit, c.stated);
+    // The box's edges, from the tessellation's bounds: the planar faces' vertices are the box's
+    // corners, exactly (up to the file's digits).
+    const BoundingBox b = m.mesh.bounds();
+    EXPECT_NEAR((b.min - Vec3::Zero()).norm(), 0.0, 1e-9);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(b.size()[k], kBored.size[k], 1e-9) << "axis " << k;
+    ASSERT_EQ(m.faces.size(), exact.size());
+    const std::vector<double> got = sorted_areas(m);
+    for (std::size_t i = 0; i < exact.size(); ++i) EXPECT_NEAR(got[i], exact[i], 1e-6 * exact[i]);
+    // The same chordal deviation in metres: the same tessellation, so the same area.
+    EXPECT_NEAR(m.mesh.area(), mm.mesh.area(), bored_area_bound(o.chordal));
+  }
+}
+
+// Faces OpenCASCADE cannot tessellate (no area: their corners on one line) are dropped with one
+// warning that says how many and which; the rest of the part is kept whole. With nothing left
+// to tessellate, the file is refused in one line.
+TEST(Cad, FacesThatCannotBeTessellatedAreDroppedWithAWarningNamingThem) {
+  const fs::path dir = temp_dir("degenerate");
+  const BoxWithDegenerateFaces bad{Vec3(0.04, 0.03, 0.02), 2, true};
+  write_solid(bad, dir / "bad.step", CadFormat::kStep);
+  const CadMesh m = read_cad(dir / "bad.step", {});
+  ASSERT_EQ(m.faces.size(), 8U);
+  // Which faces have no area, independently of the reader's verdict.
+  std::vector<std::uint32_t> zero_area;
+  for (const Face& f : m.faces)
+    if (f.area < 1e-15) zero_area.push_back(f.id);
+  ASSERT_EQ(zero_area.size(), 2U);
+  EXPECT_EQ(m.stats.dropped_faces, 2U);
+  for (const Face& f : m.faces) {
+    const bool degenerate = std::count(zero_area.begin(), zero_area.end(), f.id) > 0;
+    EXPECT_EQ(f.triangles == 0, degenerate) << "face " << f.id;
+  }
+  const auto warning = std::find_if(m.warnings.begin(), m.warnings.end(), [](const auto& w) {
+    return w.find("could not be tessellated") != std::string::npos;
+  });
+  ASSERT_NE(warning, m.warnings.end());
+  EXPECT_EQ(warning->rfind("2 of 8 faces could not be tessellated and were dropped", 0), 0U)
+      << *warning;
+  for (const std::uint32_t id : zero_area)
+    EXPECT_NE(warning->find(" " + std::to_string(id) + " (plane, "), std::string::npos)
+        << *warning;
+  EXPECT_EQ(warning->find('\n'), std::string::npos);
+  // No triangle carries a dropped face; the box is whole: its area, closed.
+  for (const std::uint32_t f : m.mesh.face_ids)
+    EXPECT_EQ(std::count(zero_area.begin(), zero_area.end(), f), 0);
+  const Vec3 s = bad.size;
+  EXPECT_NEAR(m.mesh.area(), 2 * (s.x() * s.y() + s.y() * s.z() + s.x() * s.z()), 1e-12);
+  MeshStatistics st;
+  clean_mesh(m.mesh, false, st);
+  EXPECT_EQ(st.boundary_edges, 0U);
+
+  // Only faces that cannot be tessellated: an error naming the file and the count.
+  write_solid(BoxWithDegenerateFaces{Vec3(0.04, 0.03, 0.02), 3, false}, dir / "only.step",
+              CadFormat::kStep);
+  expect_error(dir / "only.step", "OpenCASCADE could not tessellate any of the 3 faces");
+}
+
+TEST(Cad, OpenShellIsKeptWithAWarning) {
+  const fs::path dir = temp_dir("open");
+  write_solid(OpenBox{Vec3(0.04, 0.03, 0.02)}, dir / "open.step", CadFormat::kStep);
+  const CadMesh m = read_cad(dir / "open.step", {});
+  EXPECT_EQ(m.faces.size(), 5U);
+  EXPECT_EQ(m.stats.open_shells, 1U);
+  EXPECT_EQ(m.stats.free_edges, 4U);
+  ASSERT_EQ(m.warnings.size(), 1U);
+  EXPECT_NE(m.warnings[0].find("open (4 free edges)"), std::string::npos) << m.warnings[0];
+  EXPECT_NEAR(m.mesh.area(), 0.04 * 0.03 + 2 * 0.03 * 0.02 + 2 * 0.04 * 0.02, 1e-12);
 }
 
 TEST(Cad, BadFilesGiveOneLineErrorsNamingTheFile) {
@@ -285,7 +368,10 @@ TEST(Cad, WriterRefusesImpossibleSolids) {
   EXPECT_THROW(
       write_solid(BoxWithBore{Vec3(0.01, 0.01, 0.01), 0.006}, dir / "x.step", CadFormat::kStep),
       Error);
-  EXPECT_THROW(write_solid(Cylinder{0.01, 0.01}, dir / "x.step", CadFormat::kStep, "IN"), Error);
+  EXPECT_THROW(write_solid(Cylinder{0.01, 0.01}, dir / "x.step", CadFormat::kStep, "FT"), Error);
+  EXPECT_THROW(write_solid(BoxWithDegenerateFaces{Vec3(0.01, 0.01, 0.01), 0, false}, dir / "x.step",
+                           CadFormat::kStep),
+               Error);
   EXPECT_FALSE(fs::exists(dir / "x.step"));
   EXPECT_THROW(write_solid(Cylinder{0.01, 0.01}, dir / "no_folder" / "x.step", CadFormat::kStep),
                Error);

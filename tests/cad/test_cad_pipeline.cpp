@@ -4,6 +4,7 @@
 // a face only through the part, IGES against STEP of the same solid.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -250,6 +251,55 @@ TEST(CadPipeline, IgesOfTheSameSolidPlansLikeTheStep) {
       EXPECT_GT(cb[f.id].coverage(), cb[bore].coverage());
     }
     EXPECT_NEAR(cb[f.id].coverage(), ca[f.id].coverage(), 0.15) << "face " << f.id;
+  }
+}
+
+// Faces OpenCASCADE cannot tessellate (no area) reach the part as faces without triangles or
+// points; the warning names the file and them; --faces refuses them.
+TEST(CadPipeline, DroppedFacesHaveNoPointsAndCannotBeTargets) {
+  const fs::path dir = temp_dir("degenerate");
+  const fs::path file = dir / "bad.step";
+  const cad::BoxWithDegenerateFaces bad{Vec3(0.16, 0.12, 0.08), 2, true};
+  cad::write_solid(bad, file, cad::CadFormat::kStep);
+  std::vector<std::string> warnings;
+  RunControl control;
+  control.warning = [&](const std::string& w) { warnings.push_back(w); };
+  const Part part = Part::load(file, coarse(), control);
+  EXPECT_EQ(part.cad().dropped_faces, 2U);
+  ASSERT_EQ(part.faces().size(), 8U);
+  std::vector<std::uint32_t> zero_area;
+  std::size_t points = 0;
+  for (const PartFace& f : part.faces()) {
+    points += f.points;
+    if (f.area > 0) {
+      EXPECT_GT(f.points, 0U) << "face " << f.id;
+      continue;
+    }
+    zero_area.push_back(f.id);
+    EXPECT_EQ(f.triangles, 0U);
+    EXPECT_EQ(f.points, 0U);
+  }
+  ASSERT_EQ(zero_area.size(), 2U);
+  EXPECT_EQ(points, part.points().size());
+  const Vec3 s = bad.size;
+  EXPECT_NEAR(part.mesh_stats().area, 2 * (s.x() * s.y() + s.y() * s.z() + s.x() * s.z()), 1e-9);
+  const auto w = std::find_if(warnings.begin(), warnings.end(), [](const std::string& m) {
+    return m.find("could not be tessellated") != std::string::npos;
+  });
+  ASSERT_NE(w, warnings.end());
+  EXPECT_EQ(w->rfind(file.string() + ": 2 of 8 faces", 0), 0U) << *w;
+  EXPECT_NE(std::find(part.warnings().begin(), part.warnings().end(), *w), part.warnings().end());
+
+  PartSettings target = coarse();
+  target.faces = {zero_area[0]};
+  try {
+    (void)Part::load(file, target);
+    ADD_FAILURE() << "--faces took a face without triangles";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--faces: face " + std::to_string(zero_area[0]) +
+                                         " has no triangles"),
+              std::string::npos)
+        << e.what();
   }
 }
 

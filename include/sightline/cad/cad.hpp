@@ -113,11 +113,20 @@ struct DrilledPlate {
 struct OpenBox {
   Vec3 size{0.04, 0.03, 0.02};
 };
-using Solid = std::variant<BoxWithBore, Cylinder, BoxWithPocket, DrilledPlate, OpenBox>;
+/// Bad CAD, for the tests: `degenerate` planar faces that have no area (their three corners lie
+/// on one line), which no tessellator can triangulate, beside a box (corner at the origin), or
+/// alone with `box` false. The degenerate faces come after the box's 6 faces in the file.
+struct BoxWithDegenerateFaces {
+  Vec3 size{0.04, 0.03, 0.02};
+  int degenerate = 2;
+  bool box = true;
+};
+using Solid = std::variant<BoxWithBore, Cylinder, BoxWithPocket, DrilledPlate, OpenBox,
+                           BoxWithDegenerateFaces>;
 
-/// Writes the solid (in `unit`: "MM", "M" or "IN"; STEP supports MM only here) atomically. IGES
-/// is written as trimmed surfaces, the common form, which has no shells: reading it back needs
-/// sewing. Throws Error naming the file.
+/// Writes the solid in `unit` ("MM", "M" or "IN": the coordinates are converted and the file
+/// states the unit) atomically. IGES is written as trimmed surfaces, the common form, which has
+/// no shells: reading it back needs sewing. Throws Error naming the file.
 void write_solid(const Solid& solid, const std::filesystem::path& path, CadFormat format,
                  const std::string& unit = "MM");
 

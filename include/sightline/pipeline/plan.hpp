@@ -142,6 +142,13 @@ struct FaceCoverage {
 /// The mesh statistics as the plan document reports them (input.mesh_stats), as JSON text.
 [[nodiscard]] std::string mesh_statistics_document(const MeshStatistics& stats);
 
+/// How a CAD file was read, as the plan document reports it (input.cad), as JSON text.
+[[nodiscard]] std::string cad_input_document(const CadInput& cad);
+
+/// The part's faces as the plan document reports them (input.faces, without a plan: `covered`
+/// and `coverage` null), as JSON text (an array; empty when the part has no faces).
+[[nodiscard]] std::string part_faces_document(const Part& part);
+
 /// What `inspect` reports of a part's mesh, as JSON text: the mesh statistics, and for a CAD
 /// file `cad` (how it was read) and `faces` (per face: id, surface, exact and mesh area,
 /// triangles, solid).
