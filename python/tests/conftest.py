@@ -20,13 +20,24 @@ def cli():
     return cli_path()
 
 
+def cli_example(tmp_path_factory, cli, shape, name):
+    """Writes the CLI's example `shape` (`sightline example`) to a new folder; returns the path."""
+    path = tmp_path_factory.mktemp("parts") / name
+    subprocess.run([cli, "example", "--shape", shape, "-o", str(path)], check=True,
+                   capture_output=True)
+    return str(path)
+
+
 @pytest.fixture(scope="session")
 def cup_ply(tmp_path_factory, cli):
     """The CLI's example cup (millimetres), written by `sightline example`."""
-    path = tmp_path_factory.mktemp("parts") / "cup.ply"
-    subprocess.run([cli, "example", "--shape", "cup", "-o", str(path)], check=True,
-                   capture_output=True)
-    return str(path)
+    return cli_example(tmp_path_factory, cli, "cup", "cup.ply")
+
+
+@pytest.fixture(scope="session")
+def bored_step(tmp_path_factory, cli):
+    """The CLI's example bored box as STEP (160 x 120 x 80 mm, a 50 mm bore along z)."""
+    return cli_example(tmp_path_factory, cli, "bored-box", "bored.step")
 
 
 @pytest.fixture(scope="session")

@@ -4,13 +4,11 @@ planning, and the per-face figures, against the command line and the part's anal
 
 import json
 import math
-import subprocess
 
 import numpy as np
 import pytest
 
 import sightline
-from conftest import run_cli
 from test_errors import cli_message
 from test_plan import cli_plan, strip_run_dependent
 
@@ -25,14 +23,6 @@ def exact_areas():
                    2 * math.pi * BORE_R * z])
 
 
-@pytest.fixture(scope="module")
-def bored_step(tmp_path_factory, cli):
-    path = tmp_path_factory.mktemp("cad") / "bored.step"
-    subprocess.run([cli, "example", "--shape", "bored-box", "-o", str(path)], check=True,
-                   capture_output=True)
-    return str(path)
-
-
 def bore_id(part):
     bores = [f["id"] for f in part.faces if f["surface"] == "cylinder"]
     assert len(bores) == 1, part.faces
@@ -44,6 +34,7 @@ def test_faces_points_and_cad_input(bored_step):
     assert part.cad["format"] == "step"
     assert part.cad["file_unit"] == "millimetre"
     assert part.cad["dropped_faces"] == 0
+    assert part.warnings == []  # a closed solid: nothing dropped or repaired
     assert part.cad["chordal_m"] == pytest.approx(4e-4)  # default: delta / 10
     assert part.cad["angular_deg"] == pytest.approx(10)
     faces = part.faces
