@@ -296,9 +296,12 @@ TEST(Cad, FacesThatCannotBeTessellatedAreDroppedWithAWarningNamingThem) {
     if (f.area < 1e-15) zero_area.push_back(f.id);
   ASSERT_EQ(zero_area.size(), 2U);
   EXPECT_EQ(m.stats.dropped_faces, 2U);
+  // The box and the loose faces are one part: the box's faces bound solid 0, the others none.
+  EXPECT_EQ(m.stats.solids, 1U);
   for (const Face& f : m.faces) {
     const bool degenerate = std::count(zero_area.begin(), zero_area.end(), f.id) > 0;
     EXPECT_EQ(f.triangles == 0, degenerate) << "face " << f.id;
+    EXPECT_EQ(f.solid, degenerate ? -1 : 0) << "face " << f.id;
   }
   const auto warning = std::find_if(m.warnings.begin(), m.warnings.end(), [](const auto& w) {
     return w.find("could not be tessellated") != std::string::npos;
@@ -307,8 +310,7 @@ TEST(Cad, FacesThatCannotBeTessellatedAreDroppedWithAWarningNamingThem) {
   EXPECT_EQ(warning->rfind("2 of 8 faces could not be tessellated and were dropped", 0), 0U)
       << *warning;
   for (const std::uint32_t id : zero_area)
-    EXPECT_NE(warning->find(" " + std::to_string(id) + " (plane, "), std::string::npos)
-        << *warning;
+    EXPECT_NE(warning->find(" " + std::to_string(id) + " (plane, "), std::string::npos) << *warning;
   EXPECT_EQ(warning->find('\n'), std::string::npos);
   // No triangle carries a dropped face; the box is whole: its area, closed.
   for (const std::uint32_t f : m.mesh.face_ids)
