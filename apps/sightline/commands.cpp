@@ -401,20 +401,11 @@ int run_example(const std::string& shape, const std::string& output) {
                           "example writes a PLY mesh (or a CAD part: .step .stp .iges "
                           ".igs): give a file name ending in .ply"));
   check_output_folder(output);
-  TriangleMesh mesh;
-  if (shape == "cup") {
-    mesh = shapes::cup(0.06, 0.12, 0.004, 64);
-  } else if (shape == "sphere") {
-    mesh = shapes::sphere(0.08, 5);
-  } else if (shape == "cavity-box") {
-    mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
-  } else if (shape == "deep-hole") {
-    // A 20 mm square hole 90 mm deep: no scanner pose sees its floor with the projector and a
-    // camera at once (docs/viewer.md), the viewer's "never measurable" example.
-    mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.02, 0.09);
-  } else {
-    throw Error("unknown example shape '" + shape + "' (cup, sphere, cavity-box, deep-hole)");
-  }
+  std::optional<TriangleMesh> example = shapes::example(shape);
+  if (!example)
+    throw Error("unknown example shape '" + shape + "' (" + std::string(shapes::kExampleNames) +
+                ")");
+  TriangleMesh mesh = std::move(*example);
   mesh.transform(1000.0, Vec3::Zero());  // written in millimetres, the default input unit
   save_mesh_ply(output, mesh);
   std::fprintf(stderr, "[sightline] wrote %s (%zu triangles, millimetres)\n", output.c_str(),

@@ -140,7 +140,7 @@ def read_mesh(path, units: str = "mm", fit: Optional[Quantity] = None, orient: b
 
 
 def example_mesh(shape: str = "cup") -> Mesh:
-    """The command line's generated example parts ("cup", "sphere", "cavity-box"), in
+    """The command line's generated example parts ("cup", "sphere", "cavity-box", "deep-hole"), in
     millimetres, exactly as ``sightline example --shape SHAPE`` writes them."""
     return _sightline._example_mesh(shape)
 

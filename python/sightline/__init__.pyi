@@ -203,7 +203,7 @@ def read_mesh(
     """Reads, cleans and scales a mesh file (to metres)."""
 
 def example_mesh(shape: str = "cup") -> Mesh:
-    """'cup', 'sphere' or 'cavity-box', in millimetres (as `sightline example` writes them)."""
+    """'cup', 'sphere', 'cavity-box' or 'deep-hole', in millimetres (as `sightline example` writes them)."""
 
 def prepare(
     mesh: Union[Mesh, PathLike],

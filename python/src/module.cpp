@@ -405,16 +405,11 @@ PyMesh read_mesh(const std::string& path, const std::string& units, double fit, 
 }
 
 PyMesh example_mesh(const std::string& shape) {
-  TriangleMesh mesh;
-  if (shape == "cup") {
-    mesh = shapes::cup(0.06, 0.12, 0.004, 64);
-  } else if (shape == "sphere") {
-    mesh = shapes::sphere(0.08, 5);
-  } else if (shape == "cavity-box") {
-    mesh = shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
-  } else {
-    raise_setting("unknown example shape '" + shape + "' (cup, sphere, cavity-box)");
-  }
+  std::optional<TriangleMesh> example = shapes::example(shape);
+  if (!example)
+    raise_setting("unknown example shape '" + shape + "' (" + std::string(shapes::kExampleNames) +
+                  ")");
+  TriangleMesh mesh = std::move(*example);
   mesh.transform(1000.0, Vec3::Zero());  // millimetres, as `sightline example` writes them
   PyMesh out;
   out.mesh = std::make_shared<TriangleMesh>(std::move(mesh));

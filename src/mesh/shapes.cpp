@@ -258,4 +258,14 @@ TriangleMesh box_with_cavity(const Vec3& size, double cavity_side, double cavity
   return std::move(b.mesh);
 }
 
+std::optional<TriangleMesh> example(std::string_view name) {
+  if (name == "cup") return cup(0.06, 0.12, 0.004, 64);
+  if (name == "sphere") return sphere(0.08, 5);
+  if (name == "cavity-box") return box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07);
+  // A 20 mm square hole 90 mm deep: no scanner pose sees its floor with the projector and a
+  // camera at once (docs/viewer.md), the viewer's "never measurable" example.
+  if (name == "deep-hole") return box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.02, 0.09);
+  return std::nullopt;
+}
+
 }  // namespace sightline::shapes

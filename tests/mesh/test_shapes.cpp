@@ -156,3 +156,21 @@ TEST(Shapes, InvalidParametersThrow) {
   EXPECT_THROW(shapes::box_with_cavity(Vec3(0.1, 0.1, 0.1), 0.1, 0.05), Error);
   EXPECT_THROW(shapes::box_with_cavity(Vec3(0.1, 0.1, 0.1), 0.05, 0.1), Error);
 }
+
+TEST(Shapes, NamedExamplesAreTheDocumentedPartsAndUnknownNamesAreNone) {
+  // Every name listed in kExampleNames gives a closed outward part; the two cavity boxes have
+  // their documented cavities (volume = box - cavity, exactly).
+  for (const char* name : {"cup", "sphere", "cavity-box", "deep-hole"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(sightline::shapes::kExampleNames.find(name), std::string_view::npos);
+    const auto m = sightline::shapes::example(name);
+    ASSERT_TRUE(m.has_value());
+    expect_closed_outward(*m);
+  }
+  EXPECT_NEAR(signed_volume(*sightline::shapes::example("cavity-box")),
+              0.16 * 0.12 * 0.1 - 0.05 * 0.05 * 0.07, 1e-15);
+  EXPECT_NEAR(signed_volume(*sightline::shapes::example("deep-hole")),
+              0.16 * 0.12 * 0.1 - 0.02 * 0.02 * 0.09, 1e-15);
+  EXPECT_FALSE(sightline::shapes::example("Cup").has_value());
+  EXPECT_FALSE(sightline::shapes::example("").has_value());
+}

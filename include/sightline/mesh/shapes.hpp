@@ -2,6 +2,9 @@
 // oriented unless stated; metres.
 #pragma once
 
+#include <optional>
+#include <string_view>
+
 #include "sightline/mesh/mesh.hpp"
 
 namespace sightline::shapes {
@@ -18,5 +21,11 @@ TriangleMesh plane(double side, int n = 1, double z = 0.0);
 TriangleMesh cup(double outer_radius, double height, double wall, int segments = 48);
 /// A box with a deep rectangular cavity open at +z: outer size, cavity side and depth.
 TriangleMesh box_with_cavity(const Vec3& size, double cavity_side, double cavity_depth);
+
+/// The named example parts of `sightline example` and Python's `example_mesh`, in metres:
+/// "cup", "sphere", "cavity-box", "deep-hole" (a 20 mm hole 90 mm deep whose floor no pose
+/// measures); nullopt for any other name. kExampleNames lists them for messages and help.
+std::optional<TriangleMesh> example(std::string_view name);
+inline constexpr std::string_view kExampleNames = "cup, sphere, cavity-box, deep-hole";
 
 }  // namespace sightline::shapes
