@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include <fmt/core.h>
 
@@ -455,25 +456,39 @@ int run_view(const CommonOptions& common, const ViewCommandOptions& v, const Can
   const RunControl control = run_control(common.quiet, cancel);
   const viewer::PlanFile plan = viewer::read_plan(v.plan);
   const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
-  const std::string html = viewer::viewer_html(cov);
+  std::optional<viewer::CheckFile> check;
+  viewer::ViewerOptions vo;
+  if (!v.check.empty()) {
+    check = viewer::read_check(v.check, cov.part);
+    vo.check = &*check;
+  }
+  const std::string html = viewer::viewer_html(cov, vo);
   io::write_text_atomically(v.output, html);
   progress.say("wrote {} ({:.2f} MB)", v.output, double(html.size()) / 1e6);
   std::cout << fmt::format(
       "viewer: {} ({} views, coverage {:.2f} %, never measurable by any candidate {:.2f} % = "
-      "{:.1f} mm^2)\n",
+      "{:.1f} mm^2{})\n",
       v.output, plan.selected.size(), 100 * cov.coverage, 100 * cov.never_fraction,
-      cov.never_area * 1e6);
+      cov.never_area * 1e6,
+      check ? fmt::format("; check {}: measured {:.2f} %, {} unmeasured regions", v.check,
+                          100 * check->coverage, check->regions_total)
+            : std::string());
   return 0;
 }
 
 int run_render(const CommonOptions& common, const ViewCommandOptions& v,
                const CancelToken* cancel) {
   Progress progress(common.quiet);
-  const viewer::RenderOptions ro = render_options(common, v);
+  viewer::RenderOptions ro = render_options(common, v);
   check_output_folder(v.output);
   const RunControl control = run_control(common.quiet, cancel);
   const viewer::PlanFile plan = viewer::read_plan(v.plan);
   const viewer::PlanCoverage cov = viewer::compute_coverage(plan, control);
+  std::optional<viewer::CheckFile> check;
+  if (!v.check.empty()) {
+    check = viewer::read_check(v.check, cov.part);
+    ro.check = &*check;
+  }
   const auto t0 = Clock::now();
   const viewer::Image img = viewer::render_plan(cov, ro);
   const double seconds = since(t0);

@@ -101,6 +101,7 @@ struct ViewCommandOptions {
   std::string output;              ///< plan.html / plan.png
   std::string size = "1600x1200";  ///< render only
   std::string camera = "iso";      ///< render only: iso | front | top | view:N
+  std::string check;               ///< --check check.json: a scan check shown beside the plan
 };
 int run_view(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);
 int run_render(const CommonOptions& common, const ViewCommandOptions& v, const CancelToken* cancel);

@@ -221,6 +221,8 @@ int main(int argc, char** argv) {
       "view", "Write a self-contained 3-D viewer of a plan (one HTML file, opens offline)");
   view_cmd->add_option("plan", view_opts.plan, "Plan file (plan.json)")->required();
   view_cmd->add_option("-o,--output", view_opts.output, "Viewer file (HTML)")->required();
+  view_cmd->add_option("--check", view_opts.check,
+                       "A scan check of the plan (check.json): measured points, gaps, ICP");
   add_common(view_cmd, common, false, false);
 
   auto* render_cmd = app.add_subcommand(
@@ -230,6 +232,8 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--size", view_opts.size, "WIDTHxHEIGHT in pixels");
   render_cmd->add_option("--camera", view_opts.camera,
                          "iso, front, top, bottom or view:N (tour order)");
+  render_cmd->add_option("--check", view_opts.check,
+                         "A scan check of the plan (check.json): colour measured / unmeasured");
   add_common(render_cmd, common, false, false);
 
   ScanCommandOptions scan_opts;

@@ -2,14 +2,13 @@
 
 #include <fmt/core.h>
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/io/atomic_file.hpp"
 #include "sightline/io/scan_ply.hpp"
+#include "sightline/viewer/check_file.hpp"
 
 namespace sightline {
 
@@ -105,6 +104,10 @@ std::string check_document(const CheckRun& run, const std::string& regions_file)
                    {"views", run.plan->selected.size()},
                    {"planned_coverage", run.planned_coverage.value_or(0.0)},
                    {"last_pose", pose_json(run.plan->candidates[run.plan->selected.back()])}};
+    if (!run.plan->cell.empty() && !run.plan->configurations.empty()) {
+      doc["plan"]["cell"] = run.plan->cell;
+      doc["plan"]["last_configuration"] = run.plan->configurations.back();
+    }
   }
   doc["tolerance_m"] = r.tolerance;
   json views = json::array();
@@ -181,55 +184,13 @@ void write_check(const std::filesystem::path& check_json, const std::filesystem:
 }
 
 MeasuredStart read_measured(const std::filesystem::path& check_json, const Part& part) {
-  const std::string name = check_json.string();
-  std::ifstream in(check_json, std::ios::binary);
-  if (!in) throw Error(with_file(name, "cannot open the check file"));
-  std::stringstream text;
-  text << in.rdbuf();
+  viewer::CheckFile c = viewer::read_check(check_json, part);
   MeasuredStart start;
-  start.source = name;
-  try {
-    const json doc = json::parse(text.str());
-    if (!doc.is_object() || doc.value("format", std::string()) != "sightline-check")
-      throw Error("not a sightline check (no \"format\": \"sightline-check\")");
-    const json& m = doc.at("measured_points");
-    const std::size_t of = m.at("of").get<std::size_t>();
-    const SurfacePoints& sp = part.points();
-    auto same = [](const json& a, const Vec3& b) {
-      return (Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()) - b)
-                 .norm() < 1e-9;
-    };
-    if (of != sp.size() || !same(m.at("first_point"), sp.positions.front()) ||
-        !same(m.at("last_point"), sp.positions.back()))
-      throw Error(
-          fmt::format("made on {} surface points of another preparation; this part has {} "
-                      "(use the --fit, --units, --delta and --seed of the check)",
-                      of, sp.size()));
-    start.measured.assign(of, 0);
-    for (const json& run : m.at("runs")) {
-      const std::size_t a = run.at(0).get<std::size_t>(), len = run.at(1).get<std::size_t>();
-      if (a + len > of) throw Error("a measured run lies beyond the surface points");
-      std::fill(start.measured.begin() + std::ptrdiff_t(a),
-                start.measured.begin() + std::ptrdiff_t(a + len), std::uint8_t{1});
-    }
-    if (doc.contains("plan") && doc["plan"].contains("last_pose")) {
-      const json& p = doc["plan"]["last_pose"];
-      const json& q = p.at("orientation");
-      start.last_pose =
-          Pose(Vec3(p.at("position").at(0).get<double>(), p.at("position").at(1).get<double>(),
-                    p.at("position").at(2).get<double>()),
-               Quat(q.at(3).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(),
-                    q.at(2).get<double>()));
-    }
-  } catch (const json::exception& e) {
-    std::string why = e.what();
-    if (const auto p = why.find("] "); p != std::string::npos) why = why.substr(p + 2);
-    throw Error(with_file(name, "not a readable sightline check (" + why + ")"));
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    if (what.rfind(name + ":", 0) == 0) throw;
-    throw Error(with_file(name, what));
-  }
+  start.source = check_json.string();
+  start.measured = std::move(c.measured);
+  start.last_pose = c.last_pose;
+  start.last_cell = std::move(c.last_cell);
+  start.last_configuration = std::move(c.last_configuration);
   return start;
 }
 

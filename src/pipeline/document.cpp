@@ -230,17 +230,19 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
   bool paths_capped = false;
   for (const auto& l : cp.legs) {
     paths_capped = paths_capped || l.path.time_capped;
-    legs.push_back({{"from", l.from_view ? json(*l.from_view) : json("home")},
-                    {"to", l.to_view ? json(*l.to_view) : json("home")},
-                    {"solved", l.path.solved()},
-                    {"status", motion::to_string(l.path.status)},
-                    {"valid", l.valid},
-                    {"straight_line", l.path.straight_line},
-                    {"iterations", l.path.iterations},
-                    {"time_capped", l.path.time_capped},
-                    {"waypoints", l.path.waypoints},
-                    {"problem", l.problem},
-                    {"planning_seconds", l.path.planning_seconds}});
+    const bool from_start = cp.start && &l == &cp.legs.front();
+    legs.push_back(
+        {{"from", l.from_view ? json(*l.from_view) : json(from_start ? "start" : "home")},
+         {"to", l.to_view ? json(*l.to_view) : json("home")},
+         {"solved", l.path.solved()},
+         {"status", motion::to_string(l.path.status)},
+         {"valid", l.valid},
+         {"straight_line", l.path.straight_line},
+         {"iterations", l.path.iterations},
+         {"time_capped", l.path.time_capped},
+         {"waypoints", l.path.waypoints},
+         {"problem", l.problem},
+         {"planning_seconds", l.path.planning_seconds}});
   }
   json views = json::array();
   for (std::size_t k = 0; k < cp.ordered_views.size(); ++k) {
@@ -259,6 +261,7 @@ json cell_json(const Cell& cell, const CellPlan& cp, const std::vector<std::stri
       {"controller", io::to_string(cell.controller)},
       {"axes", cell.axis_names()},
       {"home", cell.home},
+      {"start", cp.start ? json(*cp.start) : json(cell.home)},
       {"candidates", cp.candidates},
       {"reachable", cp.reachable},
       {"unreachable", cp.candidates - cp.reachable},
@@ -418,7 +421,8 @@ std::string plan_document(const Part& part, const PartPlan& plan,
                        {"target", plan.settings.coverage},
                        {"target_of_unmeasured", g.target_remaining},
                        {"coverage_total", g.coverage_total},
-                       {"tour_from_last_pose", g.tour_from_last_pose}};
+                       {"tour_from_last_pose", g.tour_from_last_pose},
+                       {"tour_start", g.tour_start}};
   }
   doc["reproducible"] = reproducibility_json(plan);
   // Whether the plan is what was asked for and can run as written (docs/plan-format.md).

@@ -258,8 +258,14 @@ CellPlanOptions cell_plan_options(const PlanSettings& settings, const CancelToke
 }
 
 namespace {
+// Where the tour starts (plan_gaps): a task-space pose without a cell, the robots' configuration
+// with one.
+struct TourStart {
+  std::optional<Pose> home;
+  std::optional<CellConfiguration> configuration;
+};
 PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
-                             const RunControl& control, const std::optional<Pose>& home = {});
+                             const RunControl& control, const TourStart& start = {});
 }  // namespace
 
 PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunControl& control) {
@@ -275,7 +281,7 @@ PartPlan plan_part(const Part& part, const PlanSettings& settings, const RunCont
 namespace {
 
 PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
-                             const RunControl& control, const std::optional<Pose>& home) {
+                             const RunControl& control, const TourStart& start) {
   if (auto why = settings.validate(); !why.empty()) throw Error(why);
   const auto t0 = std::chrono::steady_clock::now();
   PartPlan out;
@@ -313,7 +319,8 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
 
   if (out.cell) {
     const CollisionWorld world(*out.cell);
-    const CellPlanOptions co = cell_plan_options(settings, control.cancel);
+    CellPlanOptions co = cell_plan_options(settings, control.cancel);
+    co.start = start.configuration;
     try {
       out.cell_plan = plan_in_cell(world, vp.candidates, co);
     } catch (const Cancelled&) {
@@ -340,8 +347,8 @@ PartPlan plan_part_unguarded(const Part& part, const PlanSettings& settings,
     so.seed = settings.seed;
     so.threads = settings.threads;
     so.cancel = control.cancel;
-    if (home) {
-      so.home = *home;
+    if (start.home) {
+      so.home = *start.home;
       so.home_given = true;
     }
     try {
@@ -426,10 +433,32 @@ PartPlan plan_gaps(const Part& part, const PlanSettings& settings, const Measure
       fmt::format("{} of {} surface points measured ({:.2f} %); planning the other {} to "
                   "{:.2f} % of them",
                   measured, n, 100 * have, n - measured, 100 * s.coverage));
+  // Where the tour starts: where the checked plan's last view left the scanner.
+  TourStart from;
+  std::string tour_start;
+  if (settings.cell.empty()) {
+    from.home = start.last_pose;
+    tour_start = start.last_pose ? "the checked plan's last view (the tour returns there)"
+                                 : "1 m above the part (the check names no plan)";
+  } else if (!start.last_configuration) {
+    tour_start = start.last_pose ? "the cell's home (the checked plan has no cell)"
+                                 : "the cell's home (the check names no plan)";
+  } else {
+    const Cell cell = load_cell(s, part.mesh());
+    if (start.last_cell != cell.name || start.last_configuration->size() != cell.home.size()) {
+      tour_start = fmt::format(
+          "the cell's home (the checked plan was made in cell '{}' with {} axes, not in '{}')",
+          start.last_cell, start.last_configuration->size(), cell.name);
+    } else {
+      from.configuration = *start.last_configuration;
+      tour_start = "the checked plan's last view configuration (the tour ends at the cell's home)";
+    }
+  }
+  if (start.last_pose && !from.home && !from.configuration)  // a plan, but not usable here
+    control.warn(with_file(start.source, "the tour of the gaps starts at " + tour_start));
   PartPlan out;
   try {
-    out = plan_part_unguarded(rest, s, control,
-                              settings.cell.empty() ? start.last_pose : std::optional<Pose>());
+    out = plan_part_unguarded(rest, s, control, from);
   } catch (const std::bad_alloc&) {
     throw Error(with_file(part.name(), "out of memory while planning the gaps"));
   }
@@ -439,7 +468,8 @@ PartPlan plan_gaps(const Part& part, const PlanSettings& settings, const Measure
   g.points = n;
   g.measured = measured;
   g.target_remaining = s.coverage;
-  g.tour_from_last_pose = settings.cell.empty() && start.last_pose.has_value();
+  g.tour_from_last_pose = from.home.has_value() || from.configuration.has_value();
+  g.tour_start = tour_start;
   const double covered = out.selection ? out.selection->cover.coverage
                                        : (out.cell_plan ? out.cell_plan->cover.coverage : 0.0);
   g.coverage_total = (double(measured) + covered * double(n - measured)) / double(n);

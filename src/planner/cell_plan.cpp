@@ -73,6 +73,21 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
   t0 = std::chrono::steady_clock::now();
   TourProblem problem;
   problem.home = to_vector(cell.home);
+  if (options.start) {
+    const CellConfiguration& q = *options.start;
+    if (q.size() != cell.home.size())
+      throw Error(fmt::format("cell plan: the start configuration has {} axes, cell '{}' has {}",
+                              q.size(), cell.name, cell.home.size()));
+    if (!std::all_of(q.begin(), q.end(), [](double x) { return std::isfinite(x); }))
+      throw Error("cell plan: the start configuration has a non-finite value");
+    if (!cell.within_limits(q))
+      throw Error(
+          fmt::format("cell plan: the start configuration is outside the axis limits of "
+                      "cell '{}'",
+                      cell.name));
+    problem.start = to_vector(*options.start);
+    plan.start = options.start;
+  }
   const auto speeds = cell.axis_speeds();
   motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), speeds};
   plan.timing = options.timing;
@@ -123,8 +138,8 @@ CellPlan plan_in_cell(const CollisionWorld& world, const ViewCandidates& candida
     scratch.assign(q.begin(), q.end());
     return !checker.in_collision(scratch);
   };
-  std::vector<const CellConfiguration*> stops{&cell.home};
-  std::vector<std::optional<std::size_t>> stop_views{std::nullopt};  // home
+  std::vector<const CellConfiguration*> stops{plan.start ? &*plan.start : &cell.home};
+  std::vector<std::optional<std::size_t>> stop_views{std::nullopt};  // start or home
   for (std::size_t k = 0; k < plan.configurations.size(); ++k) {
     stops.push_back(&plan.configurations[k]);
     stop_views.push_back(plan.ordered_views[k]);

@@ -1,5 +1,8 @@
 // Internal: the nodes of a tour problem (home = node 0, then every (target, configuration)) and
-// their move costs, tabulated when the table is small enough.
+// their move costs, tabulated when the table is small enough. Node 0 stands for both ends of the
+// tour: a move from node 0 leaves the problem's start (home when none), a move to node 0 returns
+// home; the open path start -> ... -> home is then a closed tour through node 0 with asymmetric
+// costs, which every solver here handles exactly.
 #pragma once
 
 #include <cstddef>
@@ -23,11 +26,13 @@ class CostTable {
   /// True if all node-to-node costs are in the table (operator() is a lookup).
   [[nodiscard]] bool tabulated() const { return !table_.empty(); }
   [[nodiscard]] double operator()(std::size_t a, std::size_t b) const {
-    return table_.empty() ? (*cost_)(*configs_[a], *configs_[b]) : table_[a * configs_.size() + b];
+    return table_.empty() ? (*cost_)(a == 0 ? *start_ : *configs_[a], *configs_[b])
+                          : table_[a * configs_.size() + b];
   }
 
  private:
   const MoveCost* cost_;
+  const Eigen::VectorXd* start_;  // the configuration a move from node 0 leaves
   std::vector<const Eigen::VectorXd*> configs_;
   std::vector<std::size_t> offset_;  // num_targets + 1, offset_[0] = 1
   std::vector<double> table_;

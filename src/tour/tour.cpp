@@ -64,6 +64,10 @@ TourProblem TourProblem::from_rows(const Eigen::MatrixXd& configurations,
 std::string TourProblem::validate() const {
   if (!cost) return "no cost function";
   if (!home.allFinite()) return "home configuration has a non-finite value";
+  if (start.size() != 0 && start.size() != home.size())
+    return "start configuration has " + std::to_string(start.size()) + " axes, home has " +
+           std::to_string(home.size());
+  if (!start.allFinite()) return "start configuration has a non-finite value";
   for (std::size_t t = 0; t < targets.size(); ++t) {
     if (targets[t].empty()) return "target " + std::to_string(t) + " has no configuration";
     for (std::size_t c = 0; c < targets[t].size(); ++c) {
@@ -82,7 +86,7 @@ std::string TourProblem::validate() const {
 namespace detail {
 
 CostTable::CostTable(const TourProblem& problem, int threads, std::size_t max_entries)
-    : cost_(&problem.cost) {
+    : cost_(&problem.cost), start_(&problem.origin()) {
   if (const std::string why = problem.validate(); !why.empty()) throw Error("tour problem: " + why);
   configs_.push_back(&problem.home);
   offset_.push_back(1);
@@ -96,7 +100,7 @@ CostTable::CostTable(const TourProblem& problem, int threads, std::size_t max_en
     parallel_for(n, threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t a = begin; a < end; ++a)
         for (std::size_t b = 0; b < n; ++b)
-          table_[a * n + b] = (*cost_)(*configs_[a], *configs_[b]);
+          table_[a * n + b] = (*cost_)(a == 0 ? *start_ : *configs_[a], *configs_[b]);
     });
   }
 }
@@ -106,7 +110,7 @@ double layered_shortest_path(const CostTable& costs, const std::vector<std::size
   const std::size_t n = order.size();
   config_per_position.assign(n, 0);
   if (n == 0) return costs(0, 0);
-  // dist[c] = cheapest path home -> ... -> (order[i], c); parent per layer.
+  // dist[c] = cheapest path start -> ... -> (order[i], c); parent per layer.
   std::vector<double> dist(costs.size(order[0]));
   for (std::size_t c = 0; c < dist.size(); ++c) dist[c] = costs(0, costs.node(order[0], c));
   std::vector<std::vector<std::uint32_t>> parent(n);
@@ -156,7 +160,7 @@ Tour make_tour(const TourProblem& problem, std::vector<std::size_t> order,
       throw Error("tour: target " + std::to_string(t) + " has no configuration " +
                   std::to_string(configuration[t]));
   Tour tour;
-  const Eigen::VectorXd* prev = &problem.home;
+  const Eigen::VectorXd* prev = &problem.origin();
   for (std::size_t t : order) {
     const Eigen::VectorXd* cur = &problem.targets[t][configuration[t]];
     tour.leg_costs.push_back(problem.cost(*prev, *cur));

@@ -204,6 +204,12 @@ PlanFile read_plan(const std::filesystem::path& plan_json) {
   return plan;
 }
 
+std::array<std::uint8_t, 3> check_colour(bool measured) {
+  // Teal and magenta: apart from every class colour, so a picture tells which mode it shows.
+  return measured ? std::array<std::uint8_t, 3>{0, 137, 123}
+                  : std::array<std::uint8_t, 3>{233, 30, 99};
+}
+
 std::array<std::uint8_t, 3> class_colour(PointClass c) {
   switch (c) {
     case PointClass::kNever:

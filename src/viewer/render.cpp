@@ -241,7 +241,13 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
   const Part& part = cov.part;
   const ScannerModel& scanner = part.scanner();
   std::vector<Rgb> colours(cov.classes.size());
-  for (std::size_t i = 0; i < colours.size(); ++i) colours[i] = class_colour(cov.classes[i]);
+  if (options.check && options.check->measured.size() != colours.size())
+    throw Error(with_file(options.check->path.string(),
+                          fmt::format("has {} measured flags, the plan's part {} surface points",
+                                      options.check->measured.size(), colours.size())));
+  for (std::size_t i = 0; i < colours.size(); ++i)
+    colours[i] = options.check ? check_colour(options.check->measured[i] != 0)
+                               : class_colour(cov.classes[i]);
   RenderScene scene;
   scene.mesh = &part.mesh();
   scene.caster = &part.scene().caster();
@@ -274,6 +280,11 @@ Image render_plan(const PlanCoverage& cov, const RenderOptions& options) {
   if (cov.plan.home) tour.push_back(cov.plan.home->position);
   for (std::size_t k = 1; k < tour.size(); ++k)
     scene.segments.push_back({tour[k - 1], tour[k], {0, 0, 0}});
+  if (options.check) {  // the unmeasured regions: a marker along each one's normal
+    const double len = 0.06 * part.mesh_stats().bounds.size().norm();
+    for (const CheckRegion& g : options.check->regions)
+      scene.segments.push_back({g.centroid, g.centroid + len * g.normal, check_colour(false)});
+  }
 
   const BoundingBox box = part.mesh_stats().bounds;
   const Vec3 centre = box.center();

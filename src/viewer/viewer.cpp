@@ -129,6 +129,40 @@ json cell_data(const PlanCoverage& cov, const ViewerOptions& options) {
               {"radius", 0.5 * bounds.size().norm()}};
 }
 
+json check_data(const CheckFile& c, const Part& part) {
+  if (c.measured.size() != part.points().size())
+    throw Error(with_file(c.path.string(), fmt::format("has {} measured flags, the plan's part {} "
+                                                       "surface points",
+                                                       c.measured.size(), part.points().size())));
+  json regions = json::array();
+  for (const CheckRegion& g : c.regions)
+    regions.push_back({{"points", g.points},
+                       {"area_mm2", g.area * 1e6},
+                       {"centroid", {g.centroid.x(), g.centroid.y(), g.centroid.z()}},
+                       {"normal", {g.normal.x(), g.normal.y(), g.normal.z()}}});
+  json views = json::array();
+  for (const CheckView& v : c.views)
+    views.push_back({{"view", v.view},
+                     {"source", std::filesystem::path(v.source).filename().string()},
+                     {"points", v.points},
+                     {"correction_mm", v.correction_mm},
+                     {"correction_deg", v.correction_deg},
+                     {"rmse_mm", v.rmse_mm},
+                     {"converged", v.converged}});
+  const auto measured = check_colour(true), unmeasured = check_colour(false);
+  return json{{"file", c.path.filename().string()},
+              {"measured", base64(c.measured)},
+              {"measured_count", c.measured_count},
+              {"coverage", c.coverage},
+              {"coverage_before", c.coverage_before},
+              {"planned", c.planned ? json(*c.planned) : json()},
+              {"regions_total", c.regions_total},
+              {"regions", regions},
+              {"views", views},
+              {"colour_measured", {measured[0], measured[1], measured[2]}},
+              {"colour_unmeasured", {unmeasured[0], unmeasured[1], unmeasured[2]}}};
+}
+
 }  // namespace
 
 CellFrames cell_frames(const PlanCoverage& cov, const std::filesystem::path& data_dir) {
@@ -292,6 +326,7 @@ std::string plan_data(const PlanCoverage& cov, const ViewerOptions& options) {
     d["home"] = {h.x(), h.y(), h.z()};
   }
   if (!cov.plan.cell.empty()) d["cell"] = cell_data(cov, options);
+  if (options.check) d["check"] = check_data(*options.check, part);
   return "window.SIGHTLINE_DATA = " + d.dump() + ";";
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 namespace sightline {
 namespace {
 
+namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
@@ -179,6 +181,32 @@ TEST(ScanCheck, GapPlanningCoversARegionTheFirstScansLeftOut) {
               ::testing::ThrowsMessage<Error>(HasSubstr("already meets")));
 }
 
+// check.json records the checked plan's last view: its pose, and for a cell plan the cell and the
+// robots' configuration there, which plan --measured reads back exactly (the gap tour's start).
+TEST(ScanCheck, RecordsTheCheckedPlansLastConfiguration) {
+  viewer::PlanFile plan;
+  plan.path = "plan.json";
+  plan.candidates = corner_views();
+  plan.selected = {2, 0};
+  plan.cell = "abb-dual";
+  plan.configurations = {{0.1, -0.2, 0.3, 0.4, -0.5, 0.6}, {0.1 / 3, -2.0 / 7, 1e-17, 0.5, 1, -1}};
+  CheckResult r;
+  const Part part = block_part();
+  r.measured.assign(part.points().size(), 0);
+  r.measured[3] = 1;
+  CheckRun run{plan, 0.5, block_part(), {"a.ply"}, r};
+  const fs::path file =
+      fs::temp_directory_path() / ("sightline_check_last_" + std::to_string(getpid()) + ".json");
+  { std::ofstream(file) << check_document(run, "regions.ply"); }
+  const MeasuredStart start = read_measured(file, run.part);
+  fs::remove(file);
+  ASSERT_TRUE(start.last_pose && start.last_configuration);
+  EXPECT_EQ(start.last_cell, "abb-dual");
+  EXPECT_EQ(*start.last_configuration, plan.configurations.back());  // bit for bit
+  EXPECT_LT((start.last_pose->position - plan.candidates[0].position).norm(), 1e-15);
+  EXPECT_EQ(start.measured, r.measured);
+}
+
 TEST(ScanCheck, AScanFarFromThePartDoesNotConverge) {
   const Part part = block_part();
   const auto views = corner_views();
@@ -196,8 +224,6 @@ TEST(ScanCheck, AScanFarFromThePartDoesNotConverge) {
   EXPECT_FALSE(r.aligned);
   EXPECT_EQ(r.view_measured[1], 0u);  // left out of the metrics
 }
-
-namespace fs = std::filesystem;
 
 std::string error_of(const std::function<void()>& f) {
   try {

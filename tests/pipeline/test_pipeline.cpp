@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -14,6 +16,7 @@
 #include "sightline/core/error.hpp"
 #include "sightline/core/units.hpp"
 #include "sightline/mesh/shapes.hpp"
+#include "sightline/motion/cycle_time.hpp"
 #include "sightline/pipeline/plan.hpp"
 
 namespace fs = std::filesystem;
@@ -275,6 +278,78 @@ TEST(PlanPart, UnreachableTargetPlansTheBestAchievableCoverage) {
         std::string::npos)
         << e.what();
   }
+}
+
+// The gaps of a cell plan's scans are toured from where the robots stopped: the first leg leaves
+// exactly the earlier plan's last configuration, its time is the motion model's from there, the
+// last leg returns home, and no other order of the added views (at the configurations chosen) is
+// faster on that open path (brute force over the orders).
+TEST(PlanGaps, CellTourStartsAtTheEarlierPlansLastConfiguration) {
+  const Part part = Part::from_mesh(cup_mm(), coarse(), "cup");
+  PlanSettings s;
+  s.cell = "abb-dual";
+  s.refine_steps = 3;
+  const PartPlan first = plan_part(part, s);
+  ASSERT_TRUE(first.cell_plan);
+  const CellPlan& fp = *first.cell_plan;
+  ASSERT_GE(fp.ordered_views.size(), 2u);
+  // Measured: what the first plan's first view sees (the others' scans lost).
+  const std::vector<Pose> first_view{first.views.candidates.views[fp.ordered_views.front()]};
+  const SimulationResult sim = part.simulate(first_view);
+  MeasuredStart start;
+  start.measured.assign(part.points().size(), 0);
+  for (std::uint32_t i : sim.visibility.column(0)) start.measured[i] = 1;
+  start.last_pose = first.views.candidates.views[fp.ordered_views.back()];
+  start.last_cell = first.cell->name;
+  start.last_configuration = fp.configurations.back();
+  start.source = "check.json";
+  const PartPlan gaps = plan_gaps(part, s, start);
+  ASSERT_TRUE(gaps.cell_plan && gaps.gaps);
+  EXPECT_TRUE(gaps.gaps->tour_from_last_pose);
+  const CellPlan& gp = *gaps.cell_plan;
+  const Cell& cell = *gaps.cell;
+  ASSERT_TRUE(gp.start);
+  EXPECT_EQ(*gp.start, fp.configurations.back());  // joint values equal, not merely close
+  ASSERT_FALSE(gp.legs.empty());
+  ASSERT_FALSE(gp.legs.front().from_view.has_value());
+  EXPECT_EQ(gp.legs.front().path.waypoints.front(), fp.configurations.back());
+  EXPECT_EQ(gp.legs.back().path.waypoints.back(), cell.home);
+  EXPECT_FALSE(gp.legs.back().to_view.has_value());
+  // The tour's legs are the motion model's rest-to-rest times, the first from the start.
+  const motion::JointSpace space{cell.axis_lower(), cell.axis_upper(), cell.axis_speeds()};
+  const auto time = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    return motion::segment_time(space, a, b, gp.timing);
+  };
+  const std::size_t n = gp.configurations.size();
+  ASSERT_GE(n, 2u) << "the brute force needs an order to choose";
+  std::printf("gap tour: %zu added views, %.3f s from the start\n", n, gp.tour.tour.cost);
+  ASSERT_EQ(gp.tour.tour.leg_costs.size(), n + 1);
+  EXPECT_DOUBLE_EQ(gp.tour.tour.leg_costs.front(), time(*gp.start, gp.configurations.front()));
+  EXPECT_DOUBLE_EQ(gp.tour.tour.leg_costs.back(), time(gp.configurations.back(), cell.home));
+  std::vector<std::size_t> perm(n);
+  std::iota(perm.begin(), perm.end(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  do {
+    double c = time(*gp.start, gp.configurations[perm[0]]);
+    for (std::size_t k = 1; k < n; ++k)
+      c += time(gp.configurations[perm[k - 1]], gp.configurations[perm[k]]);
+    best = std::min(best, c + time(gp.configurations[perm.back()], cell.home));
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  EXPECT_LE(gp.tour.tour.cost, best + 1e-9);
+  EXPECT_GE(gp.tour.tour.cost, best - 1e-9);
+  // The document says where the tour starts; the first leg is from "start".
+  const auto doc = nlohmann::json::parse(plan_document(part, gaps));
+  EXPECT_TRUE(doc["measured"]["tour_from_last_pose"].get<bool>());
+  EXPECT_EQ(doc["cell"]["start"].get<std::vector<double>>(), fp.configurations.back());
+  EXPECT_EQ(doc["cell"]["paths"]["legs"][0]["from"], "start");
+  // Another cell's configuration is not used: the tour starts at home and says why.
+  MeasuredStart other = start;
+  other.last_cell = "another-cell";
+  const PartPlan from_home = plan_gaps(part, s, other);
+  EXPECT_FALSE(from_home.gaps->tour_from_last_pose);
+  EXPECT_FALSE(from_home.cell_plan->start.has_value());
+  EXPECT_NE(from_home.gaps->tour_start.find("another-cell"), std::string::npos);
+  EXPECT_EQ(from_home.cell_plan->legs.front().path.waypoints.front(), cell.home);
 }
 
 // The programs follow the cell plan they come from: the scanner arm first, one waypoint per path

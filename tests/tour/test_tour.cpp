@@ -80,7 +80,7 @@ double check_tour(const Instance& in, const Tour& tour) {
     EXPECT_LT(tour.configuration[t], p.targets[t].size());
   EXPECT_EQ(tour.leg_costs.size(), n + 1);
   double total = 0.0;
-  const Eigen::VectorXd* prev = &p.home;
+  const Eigen::VectorXd* prev = p.start.size() ? &p.start : &p.home;  // the open path's start
   for (std::size_t i = 0; i <= n && i < tour.leg_costs.size(); ++i) {
     const Eigen::VectorXd* cur =
         i < n ? &p.targets[tour.order[i]][tour.configuration[tour.order[i]]] : &p.home;
@@ -103,7 +103,7 @@ double brute_force(const Instance& in) {
     std::vector<std::size_t> cfg(n, 0);  // odometer over configuration choices
     while (true) {
       double c = 0.0;
-      const Eigen::VectorXd* prev = &p.home;
+      const Eigen::VectorXd* prev = p.start.size() ? &p.start : &p.home;
       for (std::size_t t : perm) {
         c += in.oracle(*prev, p.targets[t][cfg[t]]);
         prev = &p.targets[t][cfg[t]];
@@ -221,6 +221,43 @@ TEST(Tour, HeldKarpAndVnsOnAsymmetricCosts) {
   }
   EXPECT_GE(optimal, 57) << optimal << " of " << count;
   std::printf("VNS optimal on %d of %d asymmetric instances\n", optimal, count);
+}
+
+// The open path start -> targets -> home (the gaps of a scan, from where the robot stopped):
+// every solver against brute force over all orders and configurations of that path, with
+// symmetric and asymmetric costs.
+TEST(Tour, OpenPathFromAStartEqualsBruteForce) {
+  for (std::uint64_t s = 0; s < 24; ++s) {
+    auto in = s % 2 ? asymmetric_instance(1 + s % 6, 1 + s % 3, derive_seed(21, s))
+                    : random_instance(1 + s % 6, 1 + s % 3, derive_seed(21, s));
+    const double closed = brute_force(in);
+    Rng rng(derive_seed(22, s));
+    in.problem.start.resize(in.problem.home.size());
+    for (Eigen::Index j = 0; j < in.problem.start.size(); ++j)
+      in.problem.start[j] = -3.0 + 6.0 * uniform01(rng);
+    const double open = brute_force(in);
+    EXPECT_GT(std::abs(open - closed), 1e-6) << s;  // the start matters on these instances
+    const Tour hk = held_karp_tour(in.problem);
+    EXPECT_NEAR(check_tour(in, hk), open, 1e-9) << s;
+    // The first leg leaves the start: its cost is the move from there.
+    const auto& first = in.problem.targets[hk.order[0]][hk.configuration[hk.order[0]]];
+    EXPECT_DOUBLE_EQ(hk.leg_costs.front(), in.oracle(in.problem.start, first)) << s;
+    // The search (no exact shortcut), the baseline and the local search on the same path.
+    TourOptions o = budget_options(s);
+    o.exact_targets = 0;
+    EXPECT_NEAR(check_tour(in, vns_tour(in.problem, o).tour), open, 1e-9) << s;
+    o.exact_targets = 10;
+    EXPECT_NEAR(check_tour(in, vns_tour(in.problem, o).tour), open, 1e-9) << s;
+    const Tour nn = nearest_neighbour_tour(in.problem);
+    EXPECT_GE(check_tour(in, nn), open - 1e-9) << s;
+    EXPECT_GE(check_tour(in, improve_tour(in.problem, nn)), open - 1e-9) << s;
+    EXPECT_NEAR(check_tour(in, optimize_configurations(in.problem, hk.order)), open, 1e-9) << s;
+  }
+  TourProblem bad = random_instance(3, 2, 5).problem;
+  bad.start = Eigen::VectorXd::Zero(2);
+  EXPECT_NE(bad.validate().find("start configuration has 2 axes"), std::string::npos);
+  bad.start = Eigen::VectorXd::Constant(6, std::nan(""));
+  EXPECT_NE(bad.validate().find("start configuration has a non-finite"), std::string::npos);
 }
 
 // A tour as its visited (target, configuration) stops, home implied at both ends.

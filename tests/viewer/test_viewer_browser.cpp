@@ -14,9 +14,11 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "sightline/check/check_run.hpp"
 #include "sightline/mesh/mesh_io.hpp"
 #include "sightline/mesh/shapes.hpp"
 #include "sightline/pipeline/plan.hpp"
+#include "sightline/scan/virtual_scan.hpp"
 #include "sightline/viewer/plan_file.hpp"
 #include "sightline/viewer/viewer.hpp"
 
@@ -215,5 +217,76 @@ TEST(ViewerBrowser, CellPlanPosesTheRobotsAtEachCapture) {
       part += px[0] < 240 || px[1] < 240 || px[2] < 240;
     }
   EXPECT_GT(part, 3000u) << "the scanner of view 1 does not look at the part";
+  fs::remove_all(dir);
+}
+
+// A check beside the plan (view --check): the cup's plan scanned without its last view, checked;
+// the page shows exactly the check's measured points, one marker and one list row per listed
+// unmeasured region, one ICP row per view, and both check colours on screen.
+TEST(ViewerBrowser, ShowsTheScanCheckBesideThePlan) {
+  const fs::path dir = temp_dir("check");
+  TriangleMesh cup = shapes::cup(0.06, 0.12, 0.004, 64);
+  cup.transform(1000.0, Vec3::Zero());
+  save_mesh_ply(dir / "part.ply", cup);
+  PartSettings ps;
+  ps.delta_max = 2e-3;
+  const Part part = Part::load(dir / "part.ply", ps);
+  const PartPlan plan = plan_part(part, PlanSettings{});
+  write_plan(dir / "plan.json", part, plan);
+  const PlanCoverage cov = compute_coverage(read_plan(dir / "plan.json"));
+  ASSERT_GE(cov.plan.selected.size(), 2u);
+  std::vector<Pose> scanned;
+  for (std::size_t k = 0; k + 1 < cov.plan.selected.size(); ++k)
+    scanned.push_back(cov.plan.candidates[cov.plan.selected[k]]);
+  ScanOptions so;
+  so.spec = part.spec();
+  so.subsample = 2;
+  so.noise = false;
+  const ScanResult scan =
+      scan_views(part.mesh(), part.scene().caster(), part.scanner(), scanned, so);
+  std::vector<ViewCloud> clouds;
+  for (std::size_t v = 0; v < scan.views.size(); ++v)
+    clouds.push_back({scan.views[v].points, scan.views[v].normals, scan.views[v].planned,
+                      "view_" + std::to_string(v) + ".ply", int(v)});
+  CheckRun run{cov.plan,
+               cov.coverage,
+               Part::load(dir / "part.ply", ps),
+               {},
+               check_scans(part, clouds, CheckOptions{})};
+  write_check(dir / "check.json", dir / "check_unmeasured.ply", run);
+  const CheckFile check = read_check(dir / "check.json", cov.part);
+  const nlohmann::json doc = nlohmann::json::parse(std::ifstream(dir / "check.json"));
+  const std::size_t regions = doc["unmeasured"]["largest"].size();
+  ASSERT_GT(regions, 0u);
+  ViewerOptions vo;
+  vo.check = &check;
+  Page page;
+  page.html = dir / "plan.html";
+  write_viewer(page.html, cov, vo);
+  const nlohmann::json s = page_status(dir, page);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s.value("ok", false), true) << s.dump();
+  ASSERT_TRUE(s["check"].is_object()) << s.dump();
+  EXPECT_EQ(s["check"]["measured"], doc["measured_points"]["count"]);
+  EXPECT_EQ(s["check"]["measured_in_file"], doc["measured_points"]["count"]);
+  EXPECT_EQ(s["check"]["unmeasured"].get<std::size_t>(),
+            cov.part.points().size() - doc["measured_points"]["count"].get<std::size_t>());
+  EXPECT_EQ(s["check"]["region_markers"], regions);
+  EXPECT_EQ(s["check"]["regions_listed"], regions);
+  EXPECT_EQ(s["check"]["regions_total"], doc["unmeasured"]["regions"]);
+  EXPECT_EQ(s["check"]["views_listed"], doc["views"].size());
+  // On screen: measured (teal) and unmeasured (magenta) points, no class colours.
+  const Picture shot = screenshot(dir, page, "#camera=iso");
+  ASSERT_GT(shot.w, kPanel);
+  std::size_t measured = 0, unmeasured = 0, one_view = 0;
+  for (int y = 0; y < shot.h; ++y)
+    for (int x = 0; x < shot.w - kPanel; ++x) {
+      measured += near_colour(shot.at(x, y), check_colour(true), 12);
+      unmeasured += near_colour(shot.at(x, y), check_colour(false), 12);
+      one_view += near_colour(shot.at(x, y), class_colour(PointClass::kOne), 12);
+    }
+  EXPECT_GT(measured, 2000u);
+  EXPECT_GT(unmeasured, 200u);
+  EXPECT_LT(one_view, 50u) << "the check's colours should replace the plan's classes";
   fs::remove_all(dir);
 }

@@ -70,7 +70,12 @@ struct PlanSettings {
 struct MeasuredStart {
   std::vector<std::uint8_t> measured;  ///< per surface point of the part: 1 = measured
   std::optional<Pose> last_pose;       ///< T_part_scanner of the last view taken (tour start)
-  std::string source;                  ///< the check file, for messages and the document
+  /// The checked plan's cell (its name) and the robots' configuration at its last view (every
+  /// axis of the cell, rad): where a cell tour of the gaps starts. Empty when the checked plan
+  /// had no cell.
+  std::string last_cell;
+  std::optional<std::vector<double>> last_configuration;
+  std::string source;  ///< the check file, for messages and the document
 };
 
 /// A gap plan's accounting (PartPlan::gaps): its selection covers the unmeasured points only.
@@ -80,7 +85,10 @@ struct GapAccount {
   std::size_t measured = 0;     ///< measured before the new views
   double target_remaining = 0;  ///< coverage target of the unmeasured points
   double coverage_total = 0;    ///< measured + newly covered, over all points
+  /// The tour starts where the checked plan's last view left the scanner (without a cell: its
+  /// pose, the tour returns there; with a cell: the robots' configuration, the tour ends home).
   bool tour_from_last_pose = false;
+  std::string tour_start;  ///< in words: where the tour starts and why (e.g. why at home)
 };
 
 struct PartPlan {
@@ -107,9 +115,11 @@ struct PartPlan {
 
 /// Plans views for what is not yet measured: the measured points start covered, the planner, set
 /// cover and tour work on the rest (a subset part), to bring the whole part to
-/// settings.coverage; without a cell the tour starts from start.last_pose when given (with a cell
-/// from the cell's home). Throws Error when the measured flags do not fit the part, when the
-/// measured coverage already meets the target, or as plan_part does.
+/// settings.coverage. Without a cell the tour starts from start.last_pose when given (and returns
+/// there); with a cell from start.last_configuration when the checked plan was made in the same
+/// cell (then it ends at the cell's home; otherwise it starts at home, with a warning). Throws
+/// Error when the measured flags do not fit the part, when the measured coverage already meets the
+/// target, or as plan_part does.
 [[nodiscard]] PartPlan plan_gaps(const Part& part, const PlanSettings& settings,
                                  const MeasuredStart& start, const RunControl& control = {});
 

@@ -1,7 +1,8 @@
 // The plan in a robot cell (SPEC 11, 13, 14): reachable configuration clusters for the simulated
 // candidates (checked up front, before the set cover: unreachable candidates are dropped), the
 // fewest reachable views for the coverage target, the clustered robot tour over their
-// configurations from and back to the cell's home, RRT-Connect joint paths between consecutive
+// configurations from the cell's home (or a given start, e.g. where an earlier plan stopped) and
+// back to the home, RRT-Connect joint paths between consecutive
 // configurations (every segment re-validated), and the estimated cycle time.
 #pragma once
 
@@ -32,6 +33,11 @@ struct CellPlanOptions {
   /// (what the robot takes), true = the speed-only max_j |dq_j| / v_j (earlier versions; kept
   /// for comparisons).
   bool tour_speed_only = false;
+  /// Where the robots are when the plan begins (all axes, the cell's order): the tour and the
+  /// first path leg start here instead of at the cell's home (the last leg still returns home).
+  /// Empty = the cell's home. E.g. the last view's configuration of an earlier plan, when the
+  /// gaps of its scans are planned (docs/scan.md).
+  std::optional<CellConfiguration> start;
   std::uint64_t seed = 1;
   int threads = 0;
   const CancelToken* cancel = nullptr;  ///< passed to every stage (throws Cancelled)
@@ -39,7 +45,8 @@ struct CellPlanOptions {
 };
 
 struct CellLeg {
-  std::optional<std::size_t> from_view, to_view;  ///< candidate indices; empty = home
+  std::optional<std::size_t> from_view, to_view;  ///< candidate indices; empty = home (or, for the
+                                                  ///< first leg's from_view, CellPlan::start)
   motion::JointPath path;
   bool valid = false;   ///< every segment re-checked densely
   std::string problem;  ///< why not solved or not valid
@@ -57,7 +64,8 @@ struct CellPlan {
   std::vector<CellConfiguration> configurations;  ///< chosen configuration per ordered view
   TourResult tour;                                ///< robot-time tour (cost in s)
   Tour nearest_neighbour;                         ///< baseline tour
-  std::vector<CellLeg> legs;                      ///< home -> v1 -> ... -> vn -> home
+  std::vector<CellLeg> legs;                      ///< start -> v1 -> ... -> vn -> home
+  std::optional<CellConfiguration> start;         ///< options.start (empty: legs start at home)
   std::size_t failed_legs = 0;
   motion::TimingOptions timing;  ///< the model the cycle was timed with
   std::string tour_cost_model;   ///< what the tour minimised, in words

@@ -1,6 +1,8 @@
 // Robot tour (SPEC 13, Algorithm 8): a clustered TSP. Each target is a cluster of alternative
 // configurations (robot joint vectors, or poses); a closed tour starts and ends at a home
-// configuration and visits every target once, with one of its configurations. Solvers: the
+// configuration and visits every target once, with one of its configurations. With a `start`
+// the tour is the open path start -> targets -> home (e.g. the gaps of a scan, from where the
+// robot stopped): the same search on the asymmetric costs of that path. Solvers: the
 // randomized greedy VNS of the paper (vns_tour), an exact Held-Karp reference for small
 // instances, and a nearest-neighbour baseline. Design notes and complexity: docs/tour.md.
 #pragma once
@@ -39,14 +41,21 @@ struct TourProblem {
   /// targets[i] = the configurations of target i (at least one each, all of home's size).
   std::vector<std::vector<Eigen::VectorXd>> targets;
   Eigen::VectorXd home;
+  /// Where the tour begins; empty = home (a closed tour). Otherwise the tour is the open path
+  /// start -> order[0] -> ... -> order.back() -> home.
+  Eigen::VectorXd start;
   MoveCost cost;  ///< e.g. axis_time_cost(omega)
+
+  /// The first configuration of the tour: start, or home when start is empty.
+  [[nodiscard]] const Eigen::VectorXd& origin() const { return start.size() ? start : home; }
 
   /// Targets from a flat row-major matrix: row r is one configuration of target cluster[r].
   static TourProblem from_rows(const Eigen::MatrixXd& configurations,
                                std::span<const std::size_t> cluster, std::size_t num_targets,
                                Eigen::VectorXd home, MoveCost cost);
 
-  /// Empty if well formed (a cost, non-empty clusters, consistent sizes, finite values).
+  /// Empty if well formed (a cost, non-empty clusters, consistent sizes, finite values; a start
+  /// of home's size).
   [[nodiscard]] std::string validate() const;
 };
 
@@ -54,8 +63,9 @@ struct Tour {
   std::vector<std::size_t> order;          ///< target indices in visiting order (home first/last
                                            ///< implied)
   std::vector<std::size_t> configuration;  ///< configuration index chosen, per target index
-  std::vector<double> leg_costs;           ///< order.size() + 1 legs: home->order[0], ...,
-                                           ///< order.back()->home (one leg home->home if empty)
+  std::vector<double> leg_costs;           ///< order.size() + 1 legs: start (or home)->order[0],
+                                           ///< ..., order.back()->home (one leg start->home if
+                                           ///< empty)
   double cost = 0.0;                       ///< sum of leg_costs
 };
 
@@ -65,12 +75,12 @@ struct Tour {
                              std::vector<std::size_t> configuration);
 
 /// For a fixed visiting order, the best configuration per target: a shortest path through the
-/// layered graph home -> R_order[0] -> ... -> R_order[n-1] -> home. Exact, O(sum |R_i||R_i+1|).
+/// layered graph start -> R_order[0] -> ... -> R_order[n-1] -> home. Exact, O(sum |R_i||R_i+1|).
 [[nodiscard]] Tour optimize_configurations(const TourProblem& problem,
                                            std::vector<std::size_t> order);
 
-/// Baseline: from home, repeatedly move to the cheapest (target, configuration) not yet
-/// visited (ties: lowest target, then configuration index), then return home.
+/// Baseline: from the start (or home), repeatedly move to the cheapest (target, configuration) not
+/// yet visited (ties: lowest target, then configuration index), then return home.
 [[nodiscard]] Tour nearest_neighbour_tour(const TourProblem& problem);
 
 /// Exact optimum by Held-Karp over clusters: dynamic programme over (visited subset, last

@@ -66,6 +66,8 @@ inline constexpr int kPointClasses = 5;
 /// RGB of each class, shared by the HTML viewer and the renderer.
 [[nodiscard]] std::array<std::uint8_t, 3> class_colour(PointClass c);
 [[nodiscard]] const char* to_string(PointClass c);
+/// RGB of a surface point under a scan check (viewer and renderer): measured or not.
+[[nodiscard]] std::array<std::uint8_t, 3> check_colour(bool measured);
 
 /// The plan's coverage recomputed on the part.
 struct PlanCoverage {

@@ -13,6 +13,7 @@
 #include "sightline/core/geometry.hpp"
 #include "sightline/mesh/mesh.hpp"
 #include "sightline/raycast/ray_caster.hpp"
+#include "sightline/viewer/check_file.hpp"
 #include "sightline/viewer/plan_file.hpp"
 #include "sightline/visibility/simulation.hpp"
 
@@ -73,11 +74,16 @@ struct RenderOptions {
   int width = 1600, height = 1200;
   std::string camera = "iso";  ///< iso | front | top | bottom | view:N (N = 1.. in tour order)
   int threads = 0;
+  /// A scan check of the plan's part: the points are coloured measured / unmeasured
+  /// (check_colour) instead of by class, and each listed unmeasured region gets a marker (a
+  /// segment from its centroid along its normal). nullptr = none.
+  const CheckFile* check = nullptr;
   [[nodiscard]] std::string validate() const;  ///< empty when usable, else naming the option
 };
 
-/// The plan's picture: the part coloured by class, each selected view's measurement volume
-/// (projector frustum between the near and far depth-of-field planes), and the tour.
+/// The plan's picture: the part coloured by class (or by a check), each selected view's
+/// measurement volume (projector frustum between the near and far depth-of-field planes), and
+/// the tour.
 [[nodiscard]] Image render_plan(const PlanCoverage& coverage, const RenderOptions& options);
 
 /// The frustum edges (12 segments) of `frustum` for a device at world pose T_world_device.

@@ -9,6 +9,7 @@
 
 #include "sightline/mesh/mesh.hpp"
 
+#include "sightline/viewer/check_file.hpp"
 #include "sightline/viewer/plan_file.hpp"
 
 namespace sightline::viewer {
@@ -16,6 +17,10 @@ namespace sightline::viewer {
 struct ViewerOptions {
   std::filesystem::path data_dir;  ///< holds viewer/viewer.html; "" = data_directory()
   std::filesystem::path three_dir = "/usr/share/javascript/three";  ///< libjs-three
+  /// A scan check of the plan's part to show beside it (read_check for coverage.part): measured
+  /// and unmeasured points coloured, the unmeasured regions marked and listed, each view's ICP
+  /// correction listed. nullptr = none.
+  const CheckFile* check = nullptr;
 };
 
 /// A cell plan's robots along its paths, as the page draws them: every robot link's collision
