@@ -11,9 +11,16 @@
    checks measured (from their `measured_points` runs) against the target.
 Raw figures go to OUT (JSON), with the commit and `uptime` beside every figure.
 
-Usage: scripts/bench_scan.py [--model PATH] [--runs 3] [--bin BIN] [--out JSON] [--work DIR]
+With --baseline BIN (e.g. main's build), step 2 is paired: each run scans with BIN and with --bin
+one after the other (the order alternating), same plan and seed, so a shared machine's load hits
+both alike; OUT gets `ab` with each pair and the median ratios (wall and processor time).
+--scan-only stops after step 2.
+
+Usage: scripts/bench_scan.py [--model PATH] [--runs 3] [--bin BIN] [--baseline BIN] [--scan-only]
+                             [--out JSON] [--work DIR]
 """
 import argparse
+import filecmp
 import json
 import math
 import os
@@ -52,6 +59,46 @@ def measured_set(check):
     return s, check["measured_points"]["of"]
 
 
+def write(path, out):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(out, f, indent=1)
+
+
+def scan_once(binary, plan, folder, seed):
+    before = load()
+    sh([binary, "scan", plan, "-o", folder, "--pose-error", "6mm", "--pose-error-angle", "0.4deg",
+        "--seed", str(seed), "-q"])
+    doc = json.load(open(os.path.join(folder, "scan.json")))
+    return {"points": doc["totals"]["points"], "seconds": doc["seconds"],
+            "cpu_seconds": doc["cpu_seconds"], "points_per_second": doc["points_per_second"],
+            "load_before": before, "load_after": load()}
+
+
+def paired(a, plan, work):
+    """Scans with the baseline binary and with --bin in turn; the ratios new / baseline."""
+    pairs = []
+    for r in range(a.runs):
+        first_new = r % 2 == 1
+        runs = {}
+        for which in (["new", "baseline"] if first_new else ["baseline", "new"]):
+            binary = a.bin if which == "new" else a.baseline
+            runs[which] = scan_once(binary, plan, os.path.join(work, "ab_" + which), r + 1)
+        same = filecmp.cmp(os.path.join(work, "ab_new", "merged_part.ply"),
+                           os.path.join(work, "ab_baseline", "merged_part.ply"), shallow=False)
+        pairs.append({"seed": r + 1, "first": "new" if first_new else "baseline", **runs,
+                      "speedup_wall": runs["baseline"]["seconds"] / runs["new"]["seconds"],
+                      "speedup_cpu": runs["baseline"]["cpu_seconds"] / runs["new"]["cpu_seconds"],
+                      "same_merged_cloud": same})
+    return {"baseline": a.baseline, "pairs": pairs,
+            "speedup_wall_median": statistics.median(p["speedup_wall"] for p in pairs),
+            "speedup_cpu_median": statistics.median(p["speedup_cpu"] for p in pairs),
+            "new_points_per_second_median": statistics.median(
+                p["new"]["points_per_second"] for p in pairs),
+            "baseline_points_per_second_median": statistics.median(
+                p["baseline"]["points_per_second"] for p in pairs)}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--model", default=os.path.join(ROOT, "..", "shared", "models", "dragon_100k.obj"))
@@ -59,6 +106,8 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "apps", "sightline", "sightline"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "scan_dragon.json"))
     ap.add_argument("--work", default=None)
+    ap.add_argument("--baseline", default=None)
+    ap.add_argument("--scan-only", action="store_true")
     a = ap.parse_args()
     work = a.work or tempfile.mkdtemp(prefix="sightline_bench_scan_")
     os.makedirs(work, exist_ok=True)
@@ -87,6 +136,12 @@ def main():
     out["points_per_second_median"] = statistics.median(s["points_per_second"] for s in out["scans"])
     out["points_per_cpu_second_median"] = statistics.median(
         s["points_per_cpu_second"] for s in out["scans"])
+    if a.baseline:
+        out["ab"] = paired(a, plan, work)
+    if a.scan_only:
+        write(a.out, out)
+        print(json.dumps({k: out[k] for k in out if k != "scans"}, indent=1))
+        return
     files = sorted(f for f in os.listdir(scans) if f.endswith("_scanner.ply"))
     check = os.path.join(work, "check.json")
     before = load()
@@ -127,9 +182,7 @@ def main():
                    "predicted_total": g["measured"]["coverage_total"],
                    "measured_total_after_rescan": len(m1 | m2) / n,
                    "target": target, "load": load()}
-    os.makedirs(os.path.dirname(a.out), exist_ok=True)
-    with open(a.out, "w") as f:
-        json.dump(out, f, indent=1)
+    write(a.out, out)
     print(json.dumps({k: out[k] for k in ("points_per_second_median", "points_per_cpu_second_median",
                                           "check", "gaps")}, indent=1))
 

@@ -122,10 +122,11 @@ struct RowOut {
   ScanCounts counts;
 };
 
-// One camera of one view: rays through its pixel grid, the tests, the noise.
-void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const ScannerModel& scanner,
-                 std::size_t cam, std::size_t view, const Pose& actual, const ScanOptions& o,
-                 ViewScan& out) {
+// One camera of one view: rays through its pixel grid, the tests, the noise. `normals` holds
+// mesh.triangle_normal(t) per triangle (computed once per scan).
+void scan_camera(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
+                 const RayCaster& caster, const ScannerModel& scanner, std::size_t cam,
+                 std::size_t view, const Pose& actual, const ScanOptions& o, ViewScan& out) {
   const Device& camera = scanner.cameras[cam];
   const Frustum& f = camera.frustum;
   const Pose world_T_cam = actual * camera.pose;
@@ -158,9 +159,10 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
   parallel_for(
       row_out.size(), o.threads,
       [&](std::size_t r0, std::size_t r1) {
-        std::vector<Vec3> origins, dirs, hit_points, hit_normals, targets;
+        std::vector<Vec3> origins, dirs, hit_points, hit_normals, occ_origins, occ_targets;
         std::vector<RayHit> hits;
-        std::vector<std::uint8_t> hidden;
+        std::vector<std::uint8_t> hidden, keep;
+        std::vector<std::uint32_t> occ_index;
         std::vector<std::uint32_t> pixel_of;
         std::vector<int> column;
         std::vector<double> range_of, cos_of;
@@ -196,7 +198,7 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
               continue;
             }
             const Vec3 p = o_cam + hits[k].t * dirs[k];
-            const Vec3 n = mesh.triangle_normal(hits[k].triangle);
+            const Vec3& n = normals[hits[k].triangle];
             const PointCheck c = cam_test.check(p, n);
             if (c != PointCheck::kVisible) {
               if (c == PointCheck::kIncidence || c == PointCheck::kResolution)
@@ -225,13 +227,27 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
             range_of.push_back(hits[k].t);
             cos_of.push_back(cos_theta);
           }
-          std::vector<std::uint8_t> keep(hit_points.size(), 1);
+          // Lines of sight to the other devices, in pixel order (neighbouring pixels' segments
+          // are coherent: the per-origin overload would reorder them along a Morton curve over
+          // the row's points, which scatters a row's packets). A point already hidden from one
+          // device is not traced to the next.
+          keep.assign(hit_points.size(), 1);
           for (const PreparedDevice& d : needed) {
-            hidden.assign(hit_points.size(), 0);
-            caster.occluded(d.origin(), hit_points, hidden);
+            occ_targets.clear();
+            occ_index.clear();
             for (std::size_t k = 0; k < keep.size(); ++k)
-              if (hidden[k]) keep[k] = 0;
+              if (keep[k]) {
+                occ_targets.push_back(hit_points[k]);
+                occ_index.push_back(static_cast<std::uint32_t>(k));
+              }
+            occ_origins.assign(occ_targets.size(), d.origin());
+            hidden.assign(occ_targets.size(), 0);
+            caster.occluded(occ_origins, occ_targets, hidden);
+            for (std::size_t m = 0; m < hidden.size(); ++m)
+              if (hidden[m]) keep[occ_index[m]] = 0;
           }
+          ro.points.reserve(hit_points.size());
+          ro.normals.reserve(hit_points.size());
           for (std::size_t k = 0; k < hit_points.size(); ++k) {
             if (!keep[k]) {
               ++ro.counts.shadowed;
@@ -264,12 +280,28 @@ void scan_camera(const TriangleMesh& mesh, const RayCaster& caster, const Scanne
         }
       },
       4);
-  for (RowOut& ro : row_out) {
-    out.points.insert(out.points.end(), ro.points.begin(), ro.points.end());
-    out.normals.insert(out.normals.end(), ro.normals.begin(), ro.normals.end());
-    out.cameras.insert(out.cameras.end(), ro.points.size(), static_cast<std::uint8_t>(cam));
-    out.counts += ro.counts;
+  // Rows in order (the cloud does not depend on the thread count), copied in parallel.
+  std::vector<std::size_t> offset(row_out.size() + 1, out.points.size());
+  for (std::size_t r = 0; r < row_out.size(); ++r) {
+    offset[r + 1] = offset[r] + row_out[r].points.size();
+    out.counts += row_out[r].counts;
   }
+  out.points.resize(offset.back());
+  out.normals.resize(offset.back());
+  out.cameras.resize(offset.back(), static_cast<std::uint8_t>(cam));
+  parallel_for(
+      row_out.size(), o.threads,
+      [&](std::size_t r0, std::size_t r1) {
+        for (std::size_t r = r0; r < r1; ++r) {
+          std::copy(row_out[r].points.begin(), row_out[r].points.end(),
+                    out.points.begin() + std::ptrdiff_t(offset[r]));
+          std::copy(row_out[r].normals.begin(), row_out[r].normals.end(),
+                    out.normals.begin() + std::ptrdiff_t(offset[r]));
+          std::vector<Vec3>().swap(row_out[r].points);  // freed as copied
+          std::vector<Vec3>().swap(row_out[r].normals);
+        }
+      },
+      16);
 }
 
 }  // namespace
@@ -314,6 +346,13 @@ ScanResult scan_views(const TriangleMesh& mesh, const RayCaster& caster,
   const std::clock_t c0 = std::clock();
   ScanResult result;
   result.views.resize(views.size());
+  std::vector<Vec3> normals(mesh.triangles.size());
+  parallel_for(
+      normals.size(), options.threads,
+      [&](std::size_t t0, std::size_t t1) {
+        for (std::size_t t = t0; t < t1; ++t) normals[t] = mesh.triangle_normal(t);
+      },
+      4096);
   for (std::size_t v = 0; v < views.size(); ++v) {
     if (!valid_pose(views[v])) throw Error("scan: view " + std::to_string(v) + " is not finite");
     ViewScan& vs = result.views[v];
@@ -322,12 +361,21 @@ ScanResult scan_views(const TriangleMesh& mesh, const RayCaster& caster,
     if (options.pose_error_position > 0 || options.pose_error_angle > 0)
       vs.actual = views[v] * pose_error(options.seed, v, options.pose_error_position,
                                         options.pose_error_angle);
-    for (std::size_t c = 0; c < scanner.cameras.size(); ++c) {
-      if (scanner.fusion == CameraFusion::kAll && c > 0) break;  // camera 0's pixels, all agree
-      scan_camera(mesh, caster, scanner, c, v, vs.actual, options, vs);
-    }
-    result.totals += vs.counts;
   }
+  // Views side by side (each writes only its own ViewScan), their rows in parallel inside: the
+  // serial parts of one view (its tile masks, the copy of its rows) overlap another's rays.
+  parallel_for(
+      views.size(), options.threads,
+      [&](std::size_t v0, std::size_t v1) {
+        for (std::size_t v = v0; v < v1; ++v)
+          for (std::size_t c = 0; c < scanner.cameras.size(); ++c) {
+            if (scanner.fusion == CameraFusion::kAll && c > 0) break;  // camera 0's pixels
+            scan_camera(mesh, normals, caster, scanner, c, v, result.views[v].actual, options,
+                        result.views[v]);
+          }
+      },
+      1);
+  for (const ViewScan& vs : result.views) result.totals += vs.counts;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   result.points_per_second =

@@ -238,17 +238,24 @@ TEST(VirtualScan, SameSeedSameCloudForAnyThreadCount) {
   o.pose_error_angle = 0.4 * kDeg;
   o.threads = 1;
   const ScanResult a = scan_views(sphere, *caster, s, views, o);
-  o.threads = 2;
-  const ScanResult b = scan_views(sphere, *caster, s, views, o);
+  for (int threads : {2, 3, 8}) {  // more threads than cores: other chunkings of the rows
+    o.threads = threads;
+    const ScanResult b = scan_views(sphere, *caster, s, views, o);
+    for (int v = 0; v < 2; ++v) {
+      ASSERT_EQ(a.views[v].points.size(), b.views[v].points.size());
+      ASSERT_GT(a.views[v].points.size(), 1000u);
+      for (std::size_t k = 0; k < a.views[v].points.size(); ++k) {
+        ASSERT_EQ(a.views[v].points[k], b.views[v].points[k]) << threads;
+        ASSERT_EQ(a.views[v].normals[k], b.views[v].normals[k]) << threads;
+      }
+      EXPECT_EQ(a.views[v].cameras, b.views[v].cameras);
+      EXPECT_EQ(a.views[v].counts.shadowed, b.views[v].counts.shadowed);
+      EXPECT_EQ(a.views[v].counts.dropouts, b.views[v].counts.dropouts);
+    }
+  }
   o.seed = 12;
   const ScanResult c = scan_views(sphere, *caster, s, views, o);
-  for (int v = 0; v < 2; ++v) {
-    ASSERT_EQ(a.views[v].points.size(), b.views[v].points.size());
-    ASSERT_GT(a.views[v].points.size(), 1000u);
-    for (std::size_t k = 0; k < a.views[v].points.size(); ++k)
-      ASSERT_EQ(a.views[v].points[k], b.views[v].points[k]);
-    EXPECT_NE(a.views[v].actual.position, c.views[v].actual.position);
-  }
+  for (int v = 0; v < 2; ++v) EXPECT_NE(a.views[v].actual.position, c.views[v].actual.position);
 }
 
 TEST(VirtualScan, PoseErrorHasTheGivenSize) {
