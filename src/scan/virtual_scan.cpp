@@ -83,28 +83,39 @@ struct TileMask {
   }
 };
 
-TileMask tile_mask(const TriangleMesh& mesh, const Pose& world_T_cam, const Frustum& f) {
+TileMask tile_mask(const TriangleMesh& mesh, const Pose& world_T_cam, const Frustum& f,
+                   int threads) {
   TileMask m;
   m.cols = (f.res_x + kTile - 1) / kTile;
   m.rows = (f.res_y + kTile - 1) / kTile;
   m.on.assign(std::size_t(m.cols) * m.rows, 0);
   const Pose cam_T_world = world_T_cam.inverse();
-  std::vector<Vec3> q(mesh.vertices.size());
-  for (std::size_t v = 0; v < q.size(); ++v) q[v] = cam_T_world.apply(mesh.vertices[v]);
   const double tx = std::tan(0.5 * f.fov_x), ty = std::tan(0.5 * f.fov_y);
+  // Each vertex projected once (a vertex is shared by about six triangles): its pixel (i, j) and
+  // its depth.
+  struct Projected {
+    double i, j, z;
+  };
+  std::vector<Projected> q(mesh.vertices.size());
+  parallel_for(
+      q.size(), threads,
+      [&](std::size_t v0, std::size_t v1) {
+        for (std::size_t v = v0; v < v1; ++v) {
+          const Vec3 p = cam_T_world.apply(mesh.vertices[v]);
+          q[v] = {(p.x() / p.z() / tx + 1.0) * 0.5 * f.res_x - 0.5,
+                  (p.y() / p.z() / ty + 1.0) * 0.5 * f.res_y - 0.5, p.z()};
+        }
+      },
+      4096);
   for (const auto& t : mesh.triangles) {
-    const Vec3 &a = q[t[0]], &b = q[t[1]], &c = q[t[2]];
-    if (a.z() > f.z_far && b.z() > f.z_far && c.z() > f.z_far) continue;
-    if (!(a.z() > 1e-9 && b.z() > 1e-9 && c.z() > 1e-9)) {
+    const Projected &a = q[t[0]], &b = q[t[1]], &c = q[t[2]];
+    if (a.z > f.z_far && b.z > f.z_far && c.z > f.z_far) continue;
+    if (!(a.z > 1e-9 && b.z > 1e-9 && c.z > 1e-9)) {
       std::fill(m.on.begin(), m.on.end(), std::uint8_t{1});
       return m;
     }
-    double i0 = 1e300, i1 = -1e300, j0 = 1e300, j1 = -1e300;
-    for (const Vec3* p : {&a, &b, &c}) {
-      const double i = (p->x() / p->z() / tx + 1.0) * 0.5 * f.res_x - 0.5;
-      const double j = (p->y() / p->z() / ty + 1.0) * 0.5 * f.res_y - 0.5;
-      i0 = std::min(i0, i), i1 = std::max(i1, i), j0 = std::min(j0, j), j1 = std::max(j1, j);
-    }
+    const double i0 = std::min({a.i, b.i, c.i}), i1 = std::max({a.i, b.i, c.i});
+    const double j0 = std::min({a.j, b.j, c.j}), j1 = std::max({a.j, b.j, c.j});
     if (i1 < -1 || j1 < -1 || i0 > f.res_x || j0 > f.res_y) continue;
     const int ti0 = std::clamp(int(std::floor(i0 - 1)), 0, f.res_x - 1) / kTile;
     const int ti1 = std::clamp(int(std::ceil(i1 + 1)), 0, f.res_x - 1) / kTile;
@@ -141,7 +152,7 @@ void scan_camera(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
         needed.emplace_back(scanner.cameras[c].frustum, actual * scanner.cameras[c].pose, o.spec);
   }
   const PixelRect rect = visible_rect(mesh.bounds(), world_T_cam, f);
-  const TileMask tiles = tile_mask(mesh, world_T_cam, f);
+  const TileMask tiles = tile_mask(mesh, world_T_cam, f, o.threads);
   const int step = o.subsample;
   const int first_row = rect.y0 + ((step - rect.y0 % step) % step);
   const int first_col = rect.x0 + ((step - rect.x0 % step) % step);
@@ -155,6 +166,8 @@ void scan_camera(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
   const ScanNoise& noise = scanner.noise;
   const double cos_dropout = std::cos(noise.dropout_start);
 
+  std::vector<double> u_of(std::size_t(std::max(f.res_x, 0)));  // per pixel column
+  for (int i = 0; i < f.res_x; ++i) u_of[std::size_t(i)] = tx * ((i + 0.5) / f.res_x * 2.0 - 1.0);
   std::vector<RowOut> row_out(static_cast<std::size_t>(std::max(rows, 0)));
   parallel_for(
       row_out.size(), o.threads,
@@ -175,7 +188,7 @@ void scan_camera(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
           column.clear();
           for (int i = first_col; i < rect.x1; i += step) {
             if (!tiles.at(i, j)) continue;
-            const double u = tx * ((i + 0.5) / f.res_x * 2.0 - 1.0);
+            const double u = u_of[std::size_t(i)];
             origins.push_back(o_cam);
             dirs.push_back(R * Vec3(u, v, 1.0).normalized());
             column.push_back(i);

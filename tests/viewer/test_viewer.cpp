@@ -246,6 +246,17 @@ TEST(Render, FaceNoViewSeesHasTheNeverColour) {
   EXPECT_LE(colour_distance(top.at(75, 100), class_colour(PointClass::kOne)), 3);
   ro.camera = "view:2";
   EXPECT_THROW((void)render_plan(cov, ro), Error);
+  // With a check, the check's colours instead of the classes: every point measured, then none.
+  CheckFile check;
+  check.measured.assign(cov.part.points().size(), 1);
+  ro.check = &check;
+  ro.camera = "bottom";
+  EXPECT_LE(colour_distance(render_plan(cov, ro).at(75, 100), check_colour(true)), 3);
+  std::fill(check.measured.begin(), check.measured.end(), std::uint8_t{0});
+  ro.camera = "top";
+  EXPECT_LE(colour_distance(render_plan(cov, ro).at(75, 100), check_colour(false)), 3);
+  check.measured.pop_back();  // flags of another part
+  EXPECT_THROW((void)render_plan(cov, ro), Error);
   fs::remove_all(dir);
 }
 
@@ -333,6 +344,30 @@ TEST(ViewerBadInput, BadOptions) {
   r = run("render " + b.plan.string() + " -o " + out.string() + " --size 64x48 --camera view:1 -q");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(out));
+  fs::remove_all(b.dir);
+}
+
+TEST(ViewerBadInput, CheckOfAnotherPartOrNotACheck) {
+  const BoxPlan b = write_box_plan("check");
+  const fs::path check = b.dir / "check.json";
+  const auto refused = [&](const std::string& expect) {
+    for (const std::string cmd : {"view", "render"}) {
+      const fs::path out = b.dir / (cmd == "view" ? "out.html" : "out.png");
+      const CliRun r = run(cmd + " " + b.plan.string() + " --check " + check.string() + " -o " +
+                           out.string() + " -q");
+      EXPECT_EQ(r.code, 1) << cmd << ": " << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
+      EXPECT_NE(r.err.find(check.string() + ": " + expect), std::string::npos) << cmd << r.err;
+      EXPECT_FALSE(fs::exists(out)) << cmd;
+    }
+  };
+  std::ofstream(check) << R"({"format": "sightline-check", "measured_points": {"of": 5,
+      "count": 0, "first_point": [0, 0, 0], "last_point": [0, 0, 0], "runs": []}})";
+  refused("made on 5 surface points of another preparation");
+  std::ofstream(check) << R"({"format": "sightline-plan"})";
+  refused("not a sightline check");
+  fs::remove(check);
+  refused("cannot open the check file");
   fs::remove_all(b.dir);
 }
 
