@@ -152,7 +152,30 @@ PreparedDevice::PreparedDevice(const Frustum& frustum, const Pose& world_T_devic
       tan_half_y_(std::tan(0.5 * frustum.fov_y)),
       cos_theta_max_(std::cos(spec.theta_max)),
       dphi_(frustum.angular_resolution()),
-      delta_max_(spec.delta_max) {}
+      delta_max_(spec.delta_max),
+      cos2_theta_max_margin_(cos_theta_max_ * cos_theta_max_ * (1.0 - 1e-9)) {}
+
+PreparedDevice::BoxSide PreparedDevice::classify_box(const Vec3& lo, const Vec3& hi,
+                                                     double margin) const {
+  // Each frustum test is a linear form f(d) <= 0 of d = p - origin: f(p) over the box is
+  // f(centre) +- sum |a_k| h_k.
+  const Vec3 c = 0.5 * (lo + hi) - origin_, h = 0.5 * (hi - lo);
+  const Vec3 rz = rt_.row(2).transpose();
+  const Vec3 rx = rt_.row(0).transpose(), ry = rt_.row(1).transpose();
+  bool inside = true;
+  const auto form = [&](const Vec3& a, double offset) {  // f(d) = a.d + offset
+    const double mid = a.dot(c) + offset, spread = a.cwiseAbs().dot(h);
+    if (mid - spread > margin) return false;  // every point fails this test
+    if (mid + spread > -margin) inside = false;
+    return true;
+  };
+  if (!form(-rz, z_near_) || !form(rz, -z_far_) || !form(rx - tan_half_x_ * rz, 0.0) ||
+      !form(-rx - tan_half_x_ * rz, 0.0) || !form(ry - tan_half_y_ * rz, 0.0) ||
+      !form(-ry - tan_half_y_ * rz, 0.0)) {
+    return BoxSide::kOutside;
+  }
+  return inside ? BoxSide::kInside : BoxSide::kPartial;
+}
 
 PointCheck check_point(const Frustum& frustum, const Pose& world_T_device, const Vec3& p,
                        const Vec3& n, const MeasurementSpec& spec) {

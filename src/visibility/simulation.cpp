@@ -31,7 +31,11 @@ struct SimulationScene::Impl {
   Vec3 origin = Vec3::Zero();           // grid corner
   double cell = 1.0;                    // m
   std::array<int, 3> dims = {1, 1, 1};
-  std::vector<std::uint32_t> cell_start;  // size cells + 1
+  // The non-empty cells, in key order: cell t holds internal indices [occ_start[t],
+  // occ_start[t+1]) and its points lie in the tight box [box_lo[t], box_hi[t]].
+  std::vector<std::uint32_t> occ_start;
+  std::vector<std::uint32_t> occ_all;  // 0, 1, ... (every non-empty cell)
+  std::vector<Vec3> box_lo, box_hi;
 
   [[nodiscard]] int coord(double v, int axis) const {
     const double c = std::floor((v - origin[axis]) / cell);
@@ -47,10 +51,8 @@ struct SimulationScene::Impl {
     const std::size_t m = points.size();
     BoundingBox box;
     for (const Vec3& p : points.positions) box.extend(p);
-    if (m == 0) {
-      cell_start = {0, 0};
-      return;
-    }
+    occ_start = {0};
+    if (m == 0) return;
     const Vec3 size = box.size();
     // About 16 points per occupied cell on a surface: the area of a box-shaped part is roughly
     // 2 (xy + yz + zx), hence cell^2 = 16 area / m.
@@ -65,7 +67,7 @@ struct SimulationScene::Impl {
     }
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     std::vector<std::uint32_t> keys(m);
-    cell_start.assign(cells + 1, 0);
+    std::vector<std::uint32_t> cell_start(cells + 1, 0);
     for (std::size_t i = 0; i < m; ++i) {
       const Vec3& p = points.positions[i];
       keys[i] = static_cast<std::uint32_t>(key(coord(p.x(), 0), coord(p.y(), 1), coord(p.z(), 2)));
@@ -81,29 +83,45 @@ struct SimulationScene::Impl {
       positions[k] = points.positions[original[k]];
       normals[k] = points.normals[original[k]];
     }
+    for (std::size_t k = 0; k < cells; ++k) {
+      if (cell_start[k] == cell_start[k + 1]) continue;
+      Vec3 lo = positions[cell_start[k]], hi = lo;
+      for (std::uint32_t i = cell_start[k] + 1; i < cell_start[k + 1]; ++i) {
+        lo = lo.cwiseMin(positions[i]);
+        hi = hi.cwiseMax(positions[i]);
+      }
+      occ_all.push_back(static_cast<std::uint32_t>(box_lo.size()));
+      box_lo.push_back(lo);
+      box_hi.push_back(hi);
+      occ_start.push_back(cell_start[k + 1]);
+    }
   }
 
-  /// The points of each cell, as ranges [start[k], start[k+1]) of `items` (internal indices);
-  /// items empty = the identity (every point: the scene's own cell table).
+  /// Some of the non-empty cells (`cells`, ascending indices t) and their points: listed cell u
+  /// holds entries [start[u], start[u+1]) of `items` (internal indices, ascending); items empty =
+  /// the identity (the scene's own table of every point).
   struct CellTable {
+    std::span<const std::uint32_t> cells;
     std::span<const std::uint32_t> start;
     std::span<const std::uint32_t> items;
   };
-  [[nodiscard]] CellTable all_points() const { return {cell_start, {}}; }
+  [[nodiscard]] CellTable all_points() const { return {occ_all, occ_start, {}}; }
 
   /// The cell table of the points with mask[original index] != 0, into the given buffers.
-  CellTable masked(std::span<const std::uint8_t> mask, std::vector<std::uint32_t>& start,
-                   std::vector<std::uint32_t>& items) const {
-    start.resize(cell_start.size());
+  CellTable masked(std::span<const std::uint8_t> mask, std::vector<std::uint32_t>& cells,
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) const {
+    cells.clear();
+    start.assign(1, 0);
     items.clear();
-    start[0] = 0;
-    for (std::size_t k = 0; k + 1 < cell_start.size(); ++k) {
-      for (std::uint32_t i = cell_start[k]; i < cell_start[k + 1]; ++i) {
+    for (std::size_t t = 0; t + 1 < occ_start.size(); ++t) {
+      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
         if (mask[original[i]]) items.push_back(i);
       }
-      start[k + 1] = static_cast<std::uint32_t>(items.size());
+      if (items.size() == start.back()) continue;
+      cells.push_back(static_cast<std::uint32_t>(t));
+      start.push_back(static_cast<std::uint32_t>(items.size()));
     }
-    return {start, items};
+    return {cells, start, items};
   }
 
   /// Internal indices of the points of `table` within radius of c (ascending for the scene's own
@@ -115,47 +133,32 @@ struct SimulationScene::Impl {
              std::vector<std::uint32_t>& out) const {
     out.clear();
     const bool identity = table.items.empty();
-    auto item = [&](std::uint32_t j) { return identity ? j : table.items[j]; };
+    visit_sphere(table, c, radius, [&](std::size_t, std::uint32_t b, std::uint32_t e, bool whole) {
+      for (std::uint32_t j = b; j < e; ++j) {
+        const std::uint32_t i = identity ? j : table.items[j];
+        if (whole || (positions[i] - c).squaredNorm() <= radius * radius) out.push_back(i);
+      }
+    });
+  }
+
+  /// Calls visit(cell t, b, e, whole) for each cell of `table` that may hold points within
+  /// radius of c, in order: its entries are [b, e) of the table; whole = every one of them is
+  /// within the radius (else the visitor tests each point's squared distance against radius^2;
+  /// the box tests keep a relative margin so that only such per-point tests decide borderline
+  /// points).
+  template <class Visit>
+  void visit_sphere(const CellTable& table, const Vec3& c, double radius, Visit&& visit) const {
     if (positions.empty() || !(radius >= 0.0)) return;
     const double r2 = radius * radius;
-    std::array<int, 3> lo{}, hi{};
-    for (int a = 0; a < 3; ++a) {
-      const double gmin = origin[a], gmax = origin[a] + cell * dims[a];
-      if (c[a] + radius < gmin || c[a] - radius > gmax) return;  // misses the grid
-      lo[a] = coord(c[a] - radius, a);
-      hi[a] = coord(c[a] + radius, a);
-    }
-    for (int z = lo[2]; z <= hi[2]; ++z) {
-      for (int y = lo[1]; y <= hi[1]; ++y) {
-        for (int x = lo[0]; x <= hi[0]; ++x) {
-          const std::size_t k = key(x, y, z);
-          const std::uint32_t b = table.start[k], e = table.start[k + 1];
-          if (b == e) continue;
-          // Nearest and farthest squared distance from c to the cell's box. The border cells
-          // also hold clamped points outside the box, so only interior cells may be taken whole.
-          const std::array<int, 3> ijk = {x, y, z};
-          double dn = 0.0, df = 0.0;
-          bool border = false;
-          for (int a = 0; a < 3; ++a) {
-            const double cmin = origin[a] + cell * ijk[a], cmax = cmin + cell;
-            const double below = cmin - c[a], above = c[a] - cmax;
-            const double near = std::max({below, above, 0.0});
-            const double far = std::max(std::abs(c[a] - cmin), std::abs(c[a] - cmax));
-            dn += near * near;
-            df += far * far;
-            border = border || ijk[a] == 0 || ijk[a] == dims[a] - 1;
-          }
-          if (dn > r2 && !border) continue;
-          if (df <= r2 && !border) {
-            for (std::uint32_t j = b; j < e; ++j) out.push_back(item(j));
-            continue;
-          }
-          for (std::uint32_t j = b; j < e; ++j) {
-            const std::uint32_t i = item(j);
-            if ((positions[i] - c).squaredNorm() <= r2) out.push_back(i);
-          }
-        }
-      }
+    const double r2_out = r2 * (1 + 1e-12), r2_in = r2 * (1 - 1e-12);
+    for (std::size_t u = 0; u < table.cells.size(); ++u) {
+      const std::uint32_t t = table.cells[u];
+      // Nearest and farthest squared distance from c to the cell's tight box.
+      const Vec3 below = box_lo[t] - c, above = c - box_hi[t];
+      const Vec3 near = below.cwiseMax(above).cwiseMax(0.0);
+      const Vec3 far = below.cwiseAbs().cwiseMax(above.cwiseAbs());
+      if (near.squaredNorm() > r2_out) continue;
+      visit(t, table.start[u], table.start[u + 1], far.squaredNorm() < r2_in);
     }
   }
 };
@@ -251,11 +254,10 @@ Sphere required_sphere(const ScannerModel& s) {
 
 /// Per-thread work buffers, reused across the views a thread simulates.
 struct Buffers {
-  std::vector<std::uint32_t> candidates;  // internal indices
-  std::vector<std::uint32_t> alive;       // internal indices still possibly visible
-  std::vector<std::uint8_t> pass;         // alive.size() x cameras: cheap tests passed
-  std::vector<std::uint32_t> batch;       // positions in `alive` of one device's batch
-  std::vector<std::uint32_t> pending;     // positions in `alive` not yet decided
+  std::vector<std::uint32_t> alive;    // internal indices still possibly visible
+  std::vector<std::uint8_t> pass;      // alive.size() x cameras: cheap tests passed
+  std::vector<std::uint32_t> batch;    // positions in `alive` of one device's batch
+  std::vector<std::uint32_t> pending;  // positions in `alive` not yet decided
   std::vector<Vec3> targets;
   std::vector<std::uint8_t> hidden;
   std::vector<std::uint8_t> seen;   // per alive: a camera saw it (fusion any)
@@ -301,11 +303,13 @@ class ViewSimulator {
     return buf.alive.size();
   }
 
-  void run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
-           ViewStats& stats) const {
+  /// Simulates `view` into `column`. need > 0: gives up (returns false, column unspecified) as
+  /// soon as fewer than `need` points can still be measured; the rays cast so far are counted.
+  bool run(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column, ViewStats& stats,
+           std::size_t need = 0) const {
     const Prepared d = prepare(view);
     cheap_tests(view, d, buf, stats);
-    line_of_sight(d, buf, stats, column);
+    return line_of_sight(d, buf, stats, column, need);
   }
 
  private:
@@ -315,46 +319,117 @@ class ViewSimulator {
     const std::size_t nc = scanner_.cameras.size();
     const std::optional<PreparedDevice>& proj = d.proj;
     const std::vector<PreparedDevice>& cams = d.cams;
-    scene_.query(table_, view.apply(sphere_.center), sphere_.radius, buf.candidates);
-
-    // Cheap tests: projector, then every camera; keep a point only if the fusion can still hold.
+    // The candidates are the points within the sphere (as before the cell classification, so the
+    // statistics count the same pairs); each cell's tight box is classified against every
+    // device's frustum first: a cell outside a device fails it without a test per point, a cell
+    // inside it skips the frustum part of the test (same answers as check(): the box test keeps
+    // a margin far above rounding).
+    using Side = PreparedDevice::BoxSide;
+    constexpr std::uint32_t kClassifyFrom = 4;
     const bool any = scanner_.fusion == CameraFusion::kAny;
+    const bool identity = table_.items.empty();
+    const Vec3 centre = view.apply(sphere_.center);
+    const double r2 = sphere_.radius * sphere_.radius;
     buf.alive.clear();
     buf.pass.clear();
-    for (const std::uint32_t i : buf.candidates) {
-      const Vec3& p = scene_.positions[i];
-      const Vec3& n = scene_.normals[i];
-      if (proj) {
-        if (proj->check(p, n) != PointCheck::kVisible) continue;
-        ++stats.candidates;
-      }
-      std::size_t ok = 0;
-      for (std::size_t c = 0; c < nc; ++c) {
-        const bool v = cams[c].check(p, n) == PointCheck::kVisible;
-        buf.pass.push_back(v ? 1 : 0);
-        ok += v ? 1 : 0;
-      }
-      stats.candidates += ok;
-      if (any ? ok == 0 : ok != nc) {
-        buf.pass.resize(buf.pass.size() - nc);
-        continue;
-      }
-      buf.alive.push_back(i);
+    std::array<Side, 8> side_small{};
+    std::vector<Side> side_big;
+    Side* side = side_small.data();
+    if (nc > side_small.size()) {
+      side_big.resize(nc);
+      side = side_big.data();
     }
+    const auto test = [](const PreparedDevice& dev, Side s, const Vec3& p, const Vec3& n) {
+      if (s == Side::kOutside) return false;
+      return (s == Side::kInside ? dev.check_inside_frustum(p, n) : dev.check(p, n)) ==
+             PointCheck::kVisible;
+    };
+    scene_.visit_sphere(table_, centre, sphere_.radius,
+                        [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole) {
+                          // A cell of a few points is cheaper to test point by point (same answers
+                          // either way).
+                          const bool classify = e - b >= kClassifyFrom;
+                          const Vec3& lo = scene_.box_lo[t];
+                          const Vec3& hi = scene_.box_hi[t];
+                          const Side ps =
+                              proj && classify ? proj->classify_box(lo, hi) : Side::kPartial;
+                          if (ps == Side::kOutside)
+                            return;  // the projector fails every point (nothing counted)
+                          std::size_t out = 0;
+                          for (std::size_t c = 0; c < nc; ++c) {
+                            side[c] = classify ? cams[c].classify_box(lo, hi) : Side::kPartial;
+                            out += side[c] == Side::kOutside ? 1 : 0;
+                          }
+                          if (out == nc) {
+                            // Every camera fails every point: none is alive, only the projector's
+                            // passes count.
+                            if (!proj) return;
+                            for (std::uint32_t j = b; j < e; ++j) {
+                              const std::uint32_t i = identity ? j : table_.items[j];
+                              const Vec3& p = scene_.positions[i];
+                              if (!whole && (p - centre).squaredNorm() > r2) continue;
+                              stats.candidates += test(*proj, ps, p, scene_.normals[i]) ? 1 : 0;
+                            }
+                            return;
+                          }
+                          for (std::uint32_t j = b; j < e; ++j) {
+                            const std::uint32_t i = identity ? j : table_.items[j];
+                            const Vec3& p = scene_.positions[i];
+                            if (!whole && (p - centre).squaredNorm() > r2) continue;
+                            const Vec3& n = scene_.normals[i];
+                            if (proj) {
+                              if (!test(*proj, ps, p, n)) continue;
+                              ++stats.candidates;
+                            }
+                            std::size_t ok = 0;
+                            for (std::size_t c = 0; c < nc; ++c) {
+                              const bool v = test(cams[c], side[c], p, n);
+                              buf.pass.push_back(v ? 1 : 0);
+                              ok += v ? 1 : 0;
+                            }
+                            stats.candidates += ok;
+                            if (any ? ok == 0 : ok != nc) {
+                              buf.pass.resize(buf.pass.size() - nc);
+                              continue;
+                            }
+                            buf.alive.push_back(i);
+                          }
+                        });
   }
 
   /// Casts the rays the fusion needs for buf.alive and writes the measured points to `column`.
-  void line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
-                     std::vector<std::uint32_t>& column) const {
+  /// need > 0: casts in chunks and returns false as soon as fewer than `need` of the points can
+  /// still be measured (`possible` counts the alive points not yet ruled out by a ray).
+  bool line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
+                     std::vector<std::uint32_t>& column, std::size_t need) const {
     const std::size_t nc = scanner_.cameras.size();
     const bool any = scanner_.fusion == CameraFusion::kAny;
     const std::optional<PreparedDevice>& proj = d.proj;
     const std::vector<PreparedDevice>& cams = d.cams;
+    std::size_t possible = buf.alive.size();
+    if (possible < need) return false;
+    // Casts buf.batch from `origin`; after each chunk, `ruled_out(b)` says whether the hidden
+    // batch entry b rules its point out. False when the bound fell below `need`.
+    const auto cast_bounded = [&](const Vec3& origin, auto&& ruled_out) {
+      if (need == 0) {
+        cast(origin, buf, stats);
+        return true;
+      }
+      prepare_targets(buf);
+      constexpr std::size_t kChunk = 512;
+      for (std::size_t lo = 0; lo < buf.batch.size(); lo += kChunk) {
+        const std::size_t hi = std::min(buf.batch.size(), lo + kChunk);
+        cast_range(origin, buf, stats, lo, hi);
+        for (std::size_t b = lo; b < hi; ++b) possible -= buf.hidden[b] && ruled_out(b) ? 1 : 0;
+        if (possible < need) return false;
+      }
+      return true;
+    };
     // Line of sight of the projector for every survivor; drop the hidden ones.
     if (proj && !buf.alive.empty()) {
       buf.batch.resize(buf.alive.size());
       std::iota(buf.batch.begin(), buf.batch.end(), 0u);
-      cast(proj->origin(), buf, stats);
+      if (!cast_bounded(proj->origin(), [](std::size_t) { return true; })) return false;
       std::size_t w = 0;
       for (std::size_t k = 0; k < buf.alive.size(); ++k) {
         if (buf.hidden[k]) continue;
@@ -376,7 +451,17 @@ class ViewSimulator {
       for (const std::uint32_t k : buf.pending) {
         if (buf.pass[k * nc + c]) buf.batch.push_back(k);
       }
-      cast(cams[c].origin(), buf, stats);
+      // A point hidden from camera c is out under fusion all; under any, unless a later camera
+      // passed its cheap tests.
+      const bool cast_ok = cast_bounded(cams[c].origin(), [&](std::size_t b) {
+        if (!any) return true;
+        const std::uint32_t k = buf.batch[b];
+        for (std::size_t later = c + 1; later < nc; ++later) {
+          if (buf.pass[k * nc + later]) return false;
+        }
+        return true;
+      });
+      if (!cast_ok) return false;
       std::size_t w = 0;
       if (any) {
         for (std::size_t b = 0; b < buf.batch.size(); ++b) {
@@ -415,15 +500,31 @@ class ViewSimulator {
         word &= word - 1;
       }
     }
+    return true;
+  }
+
+  /// buf.targets and buf.hidden sized for buf.batch, the targets filled.
+  void prepare_targets(Buffers& buf) const {
+    const std::size_t n = buf.batch.size();
+    buf.targets.resize(n);
+    buf.hidden.resize(n);
+    for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
+  }
+
+  /// Casts batch entries [lo, hi) (targets prepared) on the calling thread.
+  void cast_range(const Vec3& origin, Buffers& buf, ViewStats& stats, std::size_t lo,
+                  std::size_t hi) const {
+    if (hi <= lo) return;
+    scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, hi - lo),
+                            std::span<std::uint8_t>(buf.hidden.data() + lo, hi - lo));
+    stats.rays += hi - lo;
   }
 
   /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
   void cast(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
     const std::size_t n = buf.batch.size();
-    buf.targets.resize(n);
-    buf.hidden.resize(n);
+    prepare_targets(buf);
     if (n == 0) return;
-    for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
     constexpr std::size_t kChunk = 1024;
     if (inner_threads_ > 1 && n > 2 * kChunk) {
       // A single view: split its rays over the threads (each ray's answer is independent).
@@ -485,10 +586,10 @@ void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
 
 /// The points a call simulates: all of them, or the masked ones (a cell table built per call).
 struct PointTable {
-  std::vector<std::uint32_t> start, items;
+  std::vector<std::uint32_t> cells, start, items;
   SimulationScene::Impl::CellTable table;
   PointTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
-      : table(mask.empty() ? impl.all_points() : impl.masked(mask, start, items)) {}
+      : table(mask.empty() ? impl.all_points() : impl.masked(mask, cells, start, items)) {}
 };
 
 tbb::enumerable_thread_specific<Buffers> make_buffers(std::size_t points) {
@@ -535,24 +636,34 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   };
   // (A cast view's cheap tests run again inside sim.run: a few per round, cheaper than keeping
   // every view's survivors.)
+  // Each cast view gives up as soon as it can no longer beat the best of the views before its
+  // batch (its `need`, fixed before the batch runs, so the rays cast do not depend on threads).
   constexpr std::size_t kBatch = 2;
   std::vector<std::uint32_t> column[kBatch];
   ViewStats stats[kBatch];
+  bool complete[kBatch] = {};
   for (std::size_t k = 0; k < order.size() && can_win(order[k]);) {
-    std::size_t batch[kBatch];
+    std::size_t batch[kBatch], need[kBatch];
     std::size_t n = 0;
-    for (; n < kBatch && k < order.size() && can_win(order[k]); ++k) batch[n++] = order[k];
+    for (; n < kBatch && k < order.size() && can_win(order[k]); ++k) {
+      const std::size_t j = order[k];
+      batch[n] = j;
+      need[n++] = best.visible + (best.index && j < *best.index ? 0 : 1);
+    }
     parallel_for(
         n, options.threads,
         [&](std::size_t b, std::size_t e) {
           Buffers& buf = buffers.local();
-          for (std::size_t i = b; i < e; ++i) sim.run(views[batch[i]], buf, column[i], stats[i]);
+          for (std::size_t i = b; i < e; ++i) {
+            complete[i] = sim.run(views[batch[i]], buf, column[i], stats[i], need[i]);
+          }
         },
         1);
     for (std::size_t i = 0; i < n; ++i) {
       ++best.views_cast;
       best.rays_cast += stats[i].rays;
       stats[i] = {};
+      if (!complete[i]) continue;  // it could not beat the best before its batch
       const std::size_t g = column[i].size(), j = batch[i];
       if (g > best.visible || (g == best.visible && best.index && j < *best.index)) {
         best.index = j;

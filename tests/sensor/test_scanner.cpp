@@ -3,9 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <vector>
 
 #include <unistd.h>
 
@@ -159,6 +163,118 @@ TEST(CheckPoint, FirstFailingTestIsReported) {
   EXPECT_EQ(at_origin({0, 0, 0.35}, Vec3(0, 0, 1), tight), PointCheck::kIncidence);
   EXPECT_EQ(at_origin({0, 0, 0.35}, kFacing, tight), PointCheck::kResolution);
   EXPECT_STREQ(to_string(PointCheck::kOutsideFovY), "outside fov_y");
+}
+
+TEST(PreparedDevice, BoxClassificationAgreesWithThePointTests) {
+  // Oracle: check() on the box's 8 corners and on random points inside it. A box the
+  // classification calls inside must have every point pass the frustum tests (and the
+  // frustum-free test must give check()'s answer); one it calls outside must have every point fail
+  // one of them. And it must not be needlessly coarse: a box whose corners all pass by 1 um is
+  // inside (the frustum is convex), one whose corners all fail the same face by 1 um is outside.
+  const Pose pose(Vec3(0.01, -0.02, 0.03),
+                  Quat(Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized())));
+  const PreparedDevice dev(gocator_frustum(), pose, loose_spec());
+  const auto frustum_fail = [](PointCheck c) {
+    return c == PointCheck::kTooNear || c == PointCheck::kTooFar || c == PointCheck::kOutsideFovX ||
+           c == PointCheck::kOutsideFovY;
+  };
+  // The six faces as signed forms of the device-frame point q (<= 0 passes), for the oracle.
+  const auto faces = [&](const Vec3& p) {
+    const Vec3 q = pose.inverse().apply(p);
+    return std::array<double, 6>{0.280 - q.z(),          q.z() - 0.430,
+                                 q.x() - q.z() * kTan15, -q.x() - q.z() * kTan15,
+                                 q.y() - q.z() * kTan20, -q.y() - q.z() * kTan20};
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int counts[3] = {0, 0, 0}, must_inside = 0, must_outside = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double size = 1e-4 * std::pow(1e3, u(rng));  // 0.1 mm to 100 mm
+    const Vec3 q(0.25 * (2 * u(rng) - 1), 0.3 * (2 * u(rng) - 1), 0.2 + 0.3 * u(rng));
+    const Vec3 c = pose.apply(q);
+    const Vec3 lo = c - size * Vec3(u(rng), u(rng), u(rng)),
+               hi = c + size * Vec3(u(rng), u(rng), u(rng));
+    const auto side = dev.classify_box(lo, hi);
+    ++counts[static_cast<int>(side)];
+    std::vector<Vec3> pts;
+    for (int corner = 0; corner < 8; ++corner) {
+      pts.emplace_back(corner & 1 ? hi.x() : lo.x(), corner & 2 ? hi.y() : lo.y(),
+                       corner & 4 ? hi.z() : lo.z());
+    }
+    bool corners_in = true;
+    std::array<bool, 6> face_out{true, true, true, true, true, true};
+    for (const Vec3& p : pts) {
+      const auto f = faces(p);
+      for (int i = 0; i < 6; ++i) {
+        corners_in = corners_in && f[i] < -1e-6;
+        face_out[i] = face_out[i] && f[i] > 1e-6;
+      }
+    }
+    if (corners_in) {
+      ++must_inside;
+      EXPECT_EQ(side, PreparedDevice::BoxSide::kInside) << "box " << k;
+    }
+    if (std::find(face_out.begin(), face_out.end(), true) != face_out.end()) {
+      ++must_outside;
+      EXPECT_EQ(side, PreparedDevice::BoxSide::kOutside) << "box " << k;
+    }
+    for (int i = 0; i < 50; ++i) {
+      pts.emplace_back(lo + (hi - lo).cwiseProduct(Vec3(u(rng), u(rng), u(rng))));
+    }
+    for (const Vec3& p : pts) {
+      const Vec3 n = (pose.position - p).normalized();
+      const PointCheck full = dev.check(p, n);
+      if (side == PreparedDevice::BoxSide::kInside) {
+        EXPECT_FALSE(frustum_fail(full)) << "box " << k;
+        EXPECT_EQ(dev.check_inside_frustum(p, n), full) << "box " << k;
+      } else if (side == PreparedDevice::BoxSide::kOutside) {
+        EXPECT_TRUE(frustum_fail(full)) << "box " << k;
+      }
+    }
+  }
+  EXPECT_GT(must_inside, 100);
+  EXPECT_GT(must_outside, 100);
+  EXPECT_GT(counts[static_cast<int>(PreparedDevice::BoxSide::kPartial)], 100);
+}
+
+TEST(PreparedDevice, ShortcutsAgreeWithThePlainFormulas) {
+  // Oracle: the SPEC 4 tests written out plainly (atan of the device coordinates, the incidence
+  // angle by acos, delta_p = dist dphi / cos theta), on random points and normals, many of them
+  // within 1e-7 rad of theta_max, where the shortcuts of check() must not change any answer.
+  const Pose pose(Vec3(-0.02, 0.01, 0.05),
+                  Quat(Eigen::AngleAxisd(-0.3, Vec3(2, -1, 1).normalized())));
+  MeasurementSpec spec;
+  spec.delta_max = 0.25e-3;
+  spec.theta_max = 70 * kDeg;
+  const Frustum f = gocator_frustum();
+  const PreparedDevice dev(f, pose, spec);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int near_limit = 0, visible = 0, agreed = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 q(0.1 * (2 * u(rng) - 1), 0.12 * (2 * u(rng) - 1), 0.3 + 0.1 * u(rng));
+    const Vec3 p = pose.apply(q);
+    const Vec3 to_o = (pose.position - p).normalized();
+    const Vec3 side = to_o.unitOrthogonal();
+    const double theta = k % 2 ? spec.theta_max + 1e-7 * (2 * u(rng) - 1) : 3.0 * u(rng);
+    const Vec3 n = std::cos(theta) * to_o + std::sin(theta) * side;
+    const double incidence = std::acos(std::clamp(n.dot(to_o), -1.0, 1.0));
+    const double dist = (p - pose.position).norm();
+    const bool in_frustum = std::abs(std::atan(q.x() / q.z())) <= f.fov_x / 2 &&
+                            std::abs(std::atan(q.y() / q.z())) <= f.fov_y / 2;
+    const double delta = dist * f.angular_resolution() / std::cos(incidence);
+    if (std::abs(incidence - spec.theta_max) < 1e-9) continue;  // the oracle's own rounding
+    near_limit += std::abs(incidence - spec.theta_max) < 2e-7 ? 1 : 0;
+    const bool expect = in_frustum && incidence < spec.theta_max && delta <= spec.delta_max;
+    const PointCheck got = dev.check(p, n);
+    visible += got == PointCheck::kVisible ? 1 : 0;
+    EXPECT_EQ(got == PointCheck::kVisible, expect) << "point " << k;
+    if (in_frustum) EXPECT_EQ(dev.check_inside_frustum(p, n), got) << "point " << k;
+    ++agreed;
+  }
+  EXPECT_GT(near_limit, 5000);
+  EXPECT_GT(visible, 1000);
+  EXPECT_GT(agreed, 19000);
 }
 
 TEST(Gocator, MatchesTableI) {

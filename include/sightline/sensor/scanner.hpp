@@ -129,8 +129,31 @@ class PreparedDevice {
     // |atan(q_x / q_z)| <= fov_x / 2  <=>  |q_x| <= q_z tan(fov_x / 2), as q_z > 0 here.
     if (std::abs(rt_.row(0).dot(d)) > qz * tan_half_x_) return PointCheck::kOutsideFovX;
     if (std::abs(rt_.row(1).dot(d)) > qz * tan_half_y_) return PointCheck::kOutsideFovY;
+    return check_beyond_frustum(d, n);
+  }
+  /// check() for a point known to be inside the frustum (e.g. its box is kInside): only the
+  /// incidence and resolution tests, computed exactly as check() computes them.
+  [[nodiscard]] PointCheck check_inside_frustum(const Vec3& p, const Vec3& n) const {
+    return check_beyond_frustum(p - origin_, n);
+  }
+
+  /// Where an axis-aligned box lies against the frustum: every point of it passes the four
+  /// frustum tests of check() (kInside), fails one of them (kOutside), or either (kPartial). The
+  /// classification keeps a margin of `margin` metres, far above rounding, so that it agrees with
+  /// check() point by point.
+  enum class BoxSide { kOutside, kInside, kPartial };
+  [[nodiscard]] BoxSide classify_box(const Vec3& lo, const Vec3& hi, double margin = 1e-9) const;
+
+ private:
+  [[nodiscard]] PointCheck check_beyond_frustum(const Vec3& d, const Vec3& n) const {
+    // Back faces, and faces far past theta_max, fail before the square root and the division:
+    // cos(theta) = nd / |d| has the sign of nd, and nd^2 < cos^2(theta_max) |d|^2 (1 - 1e-9) puts
+    // cos(theta) below cos(theta_max) by far more than rounding, so the answers are the same.
+    const double nd = -n.dot(d);
+    if (!(nd > 0.0)) return PointCheck::kIncidence;
+    if (nd * nd < cos2_theta_max_margin_ * d.squaredNorm()) return PointCheck::kIncidence;
     const double dist = d.norm();
-    const double cos_theta = -n.dot(d) / dist;  // cos angle(n, o - p)
+    const double cos_theta = nd / dist;  // cos angle(n, o - p)
     // theta < theta_max <=> cos(theta) > cos(theta_max); back faces have cos(theta) <= 0.
     if (!(cos_theta > cos_theta_max_) || cos_theta <= 0.0) return PointCheck::kIncidence;
     // delta_p = dist * dphi / cos(theta) <= delta_max.
@@ -138,10 +161,10 @@ class PreparedDevice {
     return PointCheck::kVisible;
   }
 
- private:
   Mat3 rt_;  // R^T: world -> device axes
   Vec3 origin_;
   double z_near_, z_far_, tan_half_x_, tan_half_y_, cos_theta_max_, dphi_, delta_max_;
+  double cos2_theta_max_margin_;  // cos^2(theta_max) (1 - 1e-9)
 };
 
 /// A short word for a PointCheck value ("visible", "too near", ...), for messages and reports.
