@@ -296,11 +296,18 @@ class ViewSimulator {
 
   /// The cheap tests only: how many points could be measured from `view` (an upper bound of its
   /// visible count; no ray is cast).
+  /// The survivors of the cheap tests are left in buf.alive and buf.pass (for run_survivors).
   std::size_t bound(const Pose& view, Buffers& buf) const {
     const Prepared d = prepare(view);
     ViewStats unused;
     cheap_tests(view, d, buf, unused);
     return buf.alive.size();
+  }
+
+  /// run() for a view whose cheap tests bound() already left in buf.alive and buf.pass.
+  bool run_survivors(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
+                     ViewStats& stats, std::size_t need) const {
+    return line_of_sight(prepare(view), buf, stats, column, need);
   }
 
   /// Simulates `view` into `column`. need > 0: gives up (returns false, column unspecified) as
@@ -615,12 +622,24 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   // Upper bounds from the cheap tests, then exact simulations in decreasing order of bound, two
   // at a time (a fixed batch, so the statistics do not depend on the thread count), until no
   // remaining bound can beat the best: the argmax with the lowest index among ties, exactly.
+  // Each view's survivors of the cheap tests are kept for its exact simulation.
   std::vector<std::size_t> bound(views.size());
+  struct Survivors {
+    std::vector<std::uint32_t> alive;
+    std::vector<std::uint8_t> pass;
+  };
+  std::vector<Survivors> survivors(views.size());
   parallel_for(
       views.size(), options.threads,
       [&](std::size_t b, std::size_t e) {
         Buffers& buf = buffers.local();
-        for (std::size_t j = b; j < e; ++j) bound[j] = sim.bound(views[j], buf);
+        for (std::size_t j = b; j < e; ++j) {
+          bound[j] = sim.bound(views[j], buf);
+          if (bound[j] > must_exceed) {
+            survivors[j].alive.assign(buf.alive.begin(), buf.alive.end());
+            survivors[j].pass.assign(buf.pass.begin(), buf.pass.end());
+          }
+        }
       },
       1);
   std::vector<std::size_t> order;
@@ -634,8 +653,6 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
     return bound[j] > best.visible ||
            (bound[j] == best.visible && (!best.index || j < *best.index));
   };
-  // (A cast view's cheap tests run again inside sim.run: a few per round, cheaper than keeping
-  // every view's survivors.)
   // Each cast view gives up as soon as it can no longer beat the best of the views before its
   // batch (its `need`, fixed before the batch runs, so the rays cast do not depend on threads).
   constexpr std::size_t kBatch = 2;
@@ -655,7 +672,10 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
         [&](std::size_t b, std::size_t e) {
           Buffers& buf = buffers.local();
           for (std::size_t i = b; i < e; ++i) {
-            complete[i] = sim.run(views[batch[i]], buf, column[i], stats[i], need[i]);
+            Survivors& sv = survivors[batch[i]];
+            buf.alive.swap(sv.alive);
+            buf.pass.swap(sv.pass);
+            complete[i] = sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i]);
           }
         },
         1);
