@@ -423,12 +423,16 @@ class ViewSimulator {
         return true;
       }
       prepare_targets(buf);
-      constexpr std::size_t kChunk = 512;
-      for (std::size_t lo = 0; lo < buf.batch.size(); lo += kChunk) {
-        const std::size_t hi = std::min(buf.batch.size(), lo + kChunk);
+      // No check can fail before `possible - need + 1` more rays are hidden: a chunk is that
+      // long, and at least kChunk (full packets, few calls).
+      constexpr std::size_t kChunk = 256;
+      for (std::size_t lo = 0; lo < buf.batch.size();) {
+        const std::size_t hi =
+            std::min(buf.batch.size(), lo + std::max(kChunk, possible - need + 1));
         cast_range(origin, buf, stats, lo, hi);
         for (std::size_t b = lo; b < hi; ++b) possible -= buf.hidden[b] && ruled_out(b) ? 1 : 0;
         if (possible < need) return false;
+        lo = hi;
       }
       return true;
     };
