@@ -491,6 +491,42 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
   EXPECT_FALSE(best_view(scene, any, std::span<const Pose>{}, {}).index.has_value());
 }
 
+TEST(Simulation, BestViewGivesUpOnLosersTheSameWayOnAnyThreadCount) {
+  // A cast view stops as soon as it can no longer beat the best so far. Oracle: the rays it
+  // casts are fewer than simulating every view it cast in full (the cup hides much, so losers
+  // stop early), the answer is simulate_views' argmax, and the rays and views cast are the same
+  // for 1, 2 and 3 threads (the checks fall at fixed chunk ends).
+  const TriangleMesh cup = shapes::cup(0.05, 0.06, 0.003, 32);
+  const SurfacePoints pts = sample(cup, 2e-3);
+  const auto caster = make_embree_caster(cup);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel g = ScannerModel::gocator3520();
+  std::vector<Pose> views;
+  for (int k = 0; k < 16; ++k) {
+    const double az = k * 0.9, el = (k % 4 - 1.5) * 20 * kDeg;
+    const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    views.push_back(look(Vec3(0, 0, 0.03) + 0.33 * d, -d, Vec3(-std::sin(az), std::cos(az), 0.2)));
+  }
+  const SimulationResult full = simulate_views(scene, g, views, {});
+  const auto top = std::max_element(full.visible_counts.begin(), full.visible_counts.end());
+  std::optional<BestView> first;
+  for (int threads : {1, 2, 3}) {
+    SimulationOptions o;
+    o.threads = threads;
+    const BestView b = best_view(scene, g, views, o);
+    EXPECT_EQ(b.index, std::optional<std::size_t>(top - full.visible_counts.begin()));
+    EXPECT_EQ(b.visible, *top);
+    if (!first) {
+      first = b;
+      EXPECT_GT(b.views_cast, 2u);
+      EXPECT_LT(b.rays_cast, full.rays_cast);
+    } else {
+      EXPECT_EQ(b.rays_cast, first->rays_cast) << threads << " threads";
+      EXPECT_EQ(b.views_cast, first->views_cast) << threads << " threads";
+    }
+  }
+}
+
 TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
   // On a convex part a point that passes the cheap tests is seen (nothing else is in the way), so
   // the bounds are nearly exact: one batch of two views decides among 20, almost always.
