@@ -8,6 +8,15 @@ if(TARGET sightline_raycast)
   target_compile_definitions(bench_raycast PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(bench_raycast PRIVATE sightline_raycast sightline_core sightline_warnings)
 endif()
+if(TARGET sightline_sampling)
+  # Poisson-disk sampling at scale (docs/performance.md, cost model): the batched pass against the
+  # plain sequential one, rebuilt here from the private internals in src/sampling/.
+  add_executable(bench_sampling bench_sampling.cpp)
+  target_include_directories(bench_sampling PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(bench_sampling PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_sampling PRIVATE sightline_sampling sightline_mesh sightline_core
+                                               sightline_warnings)
+endif()
 if(TARGET sightline_pipeline)
   add_executable(bench_simulation bench_simulation.cpp)
   target_compile_definitions(bench_simulation PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

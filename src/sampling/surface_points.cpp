@@ -7,8 +7,10 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sampling_detail.hpp"
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
 #include "sightline/core/random.hpp"
@@ -16,127 +18,30 @@
 namespace sightline {
 namespace {
 
+using sampling_detail::BrickGrid;
+using sampling_detail::kChunk;
+using sampling_detail::MonteCarlo;
+using sampling_detail::MortonKey;
+using sampling_detail::PoissonGrid;
+using sampling_detail::radix_sort_high32;
+using sampling_detail::Sample;
+
 // Monte Carlo samples are drawn in fixed-size chunks, chunk c from derive_seed(seed, c), so the
-// sample sequence does not depend on the thread count. Chunks are generated a batch at a time
-// (in parallel) and fed to the sequential Poisson pass, which bounds memory and lets the pass stop
-// early without drawing the rest.
-constexpr std::size_t kChunk = 4096;
-constexpr std::size_t kChunksPerBatch = 64;
-
-struct Sample {
-  Vec3 p;
-  std::uint32_t triangle;
-};
-
-/// Open-addressing hash grid of cells (edge delta_max), each holding a linked list of accepted
-/// points (indices into `points`, chained through `next`).
-class PoissonGrid {
- public:
-  PoissonGrid(const Vec3& origin, double cell) : origin_(origin), inv_cell_(1.0 / cell) {
-    slots_.assign(1024, Slot{});
-    mask_ = slots_.size() - 1;
-    // Neighbour offsets sorted by how likely they hold a conflicting point: centre, faces,
-    // edges, corners (early exit on the first conflict).
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) offsets_.push_back({dx, dy, dz});
-      }
-    }
-    std::stable_sort(offsets_.begin(), offsets_.end(), [](const auto& a, const auto& b) {
-      return std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]) <
-             std::abs(b[0]) + std::abs(b[1]) + std::abs(b[2]);
-    });
-  }
-
-  /// True if no accepted point q has |p - q| < r (r = the cell edge, squared r2).
-  [[nodiscard]] bool is_free(const Vec3& p, double r2) const {
-    const Vec3 s = (p - origin_) * inv_cell_;
-    const std::array<std::int64_t, 3> c = {static_cast<std::int64_t>(std::floor(s.x())),
-                                           static_cast<std::int64_t>(std::floor(s.y())),
-                                           static_cast<std::int64_t>(std::floor(s.z()))};
-    // Distance (in cells) from p to the low and high faces of its cell, per axis.
-    std::array<double, 3> lo{}, hi{};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = s[a] - static_cast<double>(c[a]);
-      hi[a] = 1.0 - lo[a];
-    }
-    for (const auto& o : offsets_) {
-      double d2 = 0.0;  // squared distance from p to the neighbour cell's box, in cells
-      for (int a = 0; a < 3; ++a) {
-        const double d = o[a] < 0 ? lo[a] : (o[a] > 0 ? hi[a] : 0.0);
-        d2 += d * d;
-      }
-      if (d2 > 1.0 + 1e-9) continue;  // margin covers rounding of the scaled coordinates
-      const std::uint64_t key = pack(c[0] + o[0], c[1] + o[1], c[2] + o[2]);
-      for (std::int32_t i = find(key); i >= 0; i = next_[static_cast<std::size_t>(i)]) {
-        if ((points_[static_cast<std::size_t>(i)] - p).squaredNorm() < r2) return false;
-      }
-    }
-    return true;
-  }
-
-  void insert(const Vec3& p) {
-    if (2 * (used_ + 1) > slots_.size()) grow();
-    const Vec3 s = (p - origin_) * inv_cell_;
-    const auto x = static_cast<std::int64_t>(std::floor(s.x()));
-    const auto y = static_cast<std::int64_t>(std::floor(s.y()));
-    const auto z = static_cast<std::int64_t>(std::floor(s.z()));
-    const auto index = static_cast<std::int32_t>(points_.size());
-    points_.push_back(p);
-    Slot& slot = probe(pack(x, y, z));
-    if (slot.head < 0) {
-      slot.key = pack(x, y, z);
-      ++used_;
-    }
-    next_.push_back(slot.head);
-    slot.head = index;
-  }
-
- private:
-  // A cell key packs the three cell coordinates modulo 2^21. Distinct cells that wrap onto the
-  // same key share a list, which costs time but not correctness (distances are checked).
-  struct Slot {
-    std::uint64_t key = 0;
-    std::int32_t head = -1;
-  };
-
-  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-    constexpr std::uint64_t m = (1ULL << 21) - 1;
-    return (static_cast<std::uint64_t>(x) & m) << 42 | (static_cast<std::uint64_t>(y) & m) << 21 |
-           (static_cast<std::uint64_t>(z) & m);
-  }
-  [[nodiscard]] std::int32_t find(std::uint64_t key) const {
-    for (std::size_t h = static_cast<std::size_t>(mix64(key)) & mask_;; h = (h + 1) & mask_) {
-      const Slot& s = slots_[h];
-      if (s.head < 0) return -1;
-      if (s.key == key) return s.head;
-    }
-  }
-  Slot& probe(std::uint64_t key) {
-    for (std::size_t h = static_cast<std::size_t>(mix64(key)) & mask_;; h = (h + 1) & mask_) {
-      Slot& s = slots_[h];
-      if (s.head < 0 || s.key == key) return s;
-    }
-  }
-  void grow() {
-    std::vector<Slot> old;
-    old.swap(slots_);
-    slots_.assign(old.size() * 2, Slot{});
-    mask_ = slots_.size() - 1;
-    for (const Slot& s : old) {
-      if (s.head >= 0) probe(s.key) = s;
-    }
-  }
-
-  Vec3 origin_;
-  double inv_cell_;
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0;
-  std::size_t used_ = 0;
-  std::vector<Vec3> points_;
-  std::vector<std::int32_t> next_;
-  std::vector<std::array<int, 3>> offsets_;
-};
+// sample sequence does not depend on the thread count. The points are the greedy sequential
+// (random sequential adsorption) pass over that sequence: sample i is accepted iff it is >=
+// delta_max from every sample accepted before it. The pass runs a batch of chunks at a time:
+//  1. the batch is generated in parallel;
+//  2. every sample of the batch is tested against the points accepted in earlier batches (fixed
+//     during the batch, so the tests are independent: parallel, in Morton order of their cells so
+//     that neighbouring tests share the grid's cache lines; see docs/performance.md);
+//  3. the survivors are taken in sample order against the points accepted so far in this batch
+//     (a small grid that stays in cache), which gives exactly the sequential result;
+//  4. the batch's points are added to the big grid in Morton order.
+// Memory is bounded by the batch, the pass can stop at the target, and the points equal the plain
+// sequential pass for any thread count and batch size.
+constexpr std::size_t kSurvivors = 65536;
+constexpr std::size_t kMaxBatchChunks = 256;   // 1 M samples, 48 MB of batch buffers
+constexpr std::size_t kParallelTests = 16384;  // fewer tests than this run on one thread
 
 /// A count (whole number) in words: exact digits when it fits, else scientific.
 std::string count_text(double x) {
@@ -164,70 +69,6 @@ std::string SamplingOptions::validate() const {
 }
 
 namespace {
-
-/// Area-weighted triangle choice and uniform points in triangles, chunk by chunk.
-class MonteCarlo {
- public:
-  explicit MonteCarlo(const TriangleMesh& mesh) : mesh_(mesh) {
-    if (const std::string problem = mesh.validate(); !problem.empty()) {
-      throw Error("surface sampling: " + problem);
-    }
-    if (mesh.num_triangles() > std::numeric_limits<std::uint32_t>::max()) {
-      throw Error("surface sampling: too many triangles");
-    }
-    // Cumulative areas; a zero-area triangle adds an empty interval and is never chosen.
-    nt_ = mesh.num_triangles();
-    cumulative_.resize(nt_);
-    for (std::size_t t = 0; t < nt_; ++t) {
-      const double a = mesh.triangle_area(t);
-      if (a > 0.0) last_positive_ = t;
-      total_ += a;
-      cumulative_[t] = total_;
-    }
-    if (!(total_ > 0.0) || !std::isfinite(total_)) {
-      throw Error("surface sampling: the mesh has no area to sample");
-    }
-    // Guide table: guide[k] = first triangle whose cumulative area exceeds k * total / G, so a
-    // lookup starts next to its answer (expected O(1) instead of a binary search).
-    guide_.resize(nt_);
-    for (std::size_t k = 0, t = 0; k < nt_; ++k) {
-      const double threshold = total_ * static_cast<double>(k) / static_cast<double>(nt_);
-      while (t < nt_ && cumulative_[t] <= threshold) ++t;
-      guide_[k] = static_cast<std::uint32_t>(std::min(t, nt_ - 1));
-    }
-  }
-
-  [[nodiscard]] double area() const { return total_; }
-
-  /// Samples [chunk * kChunk, chunk * kChunk + n) of the stream of `seed`, written to dst.
-  void chunk(std::uint64_t seed, std::size_t chunk, std::size_t n, Sample* dst) const {
-    Rng rng(derive_seed(seed, chunk));
-    for (std::size_t i = 0; i < n; ++i) {
-      // t = first triangle with cumulative[t] > u (upper_bound), started from the guide.
-      const double x = uniform01(rng);
-      const double u = x * total_;
-      std::size_t t =
-          guide_[std::min(nt_ - 1, static_cast<std::size_t>(x * static_cast<double>(nt_)))];
-      while (t > 0 && cumulative_[t - 1] > u) --t;
-      while (t < nt_ && cumulative_[t] <= u) ++t;
-      if (t >= nt_) t = last_positive_;  // u rounded up to the total
-      // Uniform point in the triangle: sqrt(r1) warps the density to be area-uniform.
-      const double r1 = std::sqrt(uniform01(rng));
-      const double r2 = uniform01(rng);
-      dst[i].p = (1.0 - r1) * mesh_.corner(t, 0) + r1 * (1.0 - r2) * mesh_.corner(t, 1) +
-                 r1 * r2 * mesh_.corner(t, 2);
-      dst[i].triangle = static_cast<std::uint32_t>(t);
-    }
-  }
-
- private:
-  const TriangleMesh& mesh_;
-  std::size_t nt_ = 0;
-  std::vector<double> cumulative_;
-  std::vector<std::uint32_t> guide_;
-  double total_ = 0.0;
-  std::size_t last_positive_ = 0;
-};
 
 /// ceil(x), forgiving a relative rounding excess of 1e-12 (0.06 / 1e-8 is not 6000001 points).
 double count_ceil(double x) {
@@ -286,39 +127,93 @@ SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& o
   result.target_count = static_cast<std::size_t>(target);
   const auto mc_total = static_cast<std::size_t>(samples);
   const std::size_t num_chunks = (mc_total + kChunk - 1) / kChunk;
+  // Batch sizes: step 2's tests find more of the grid in cache the more of them there are, and
+  // step 3 (sequential, random order) costs in proportion to the survivors. So each batch is
+  // sized to leave about kSurvivors survivors at the previous batch's survival rate: small while
+  // the surface is empty, up to kMaxBatchChunks chunks once most samples fall near kept points.
+  const bool fixed = options.batch_samples != 0;
+  const std::size_t max_chunks =
+      std::min(num_chunks,
+               fixed ? std::max<std::size_t>(1, options.batch_samples / kChunk) : kMaxBatchChunks);
+  std::size_t per_batch = fixed ? max_chunks : std::min(max_chunks, kSurvivors / kChunk);
 
-  PoissonGrid grid(box.min, options.delta_max);
-  std::vector<Sample> buffer(std::min(num_chunks, kChunksPerBatch) * kChunk);
+  BrickGrid grid(box.min, options.delta_max);      // points of earlier batches
+  PoissonGrid recent(box.min, options.delta_max);  // points of the current batch
+  const MortonKey morton(box, options.delta_max);
+  const std::size_t capacity = max_chunks * kChunk;
+  std::vector<Sample> buffer(capacity), sorted(capacity);
+  std::vector<std::uint64_t> order(capacity), scratch(capacity);
+  std::vector<std::uint8_t> state(capacity);  // 1 = free of earlier batches, 2 = accepted
   SurfacePoints& out = result.points;
   out.positions.reserve(std::min<std::size_t>(result.target_count, 1u << 20));
+  std::size_t survivors = 0;  // of the last batch
 
-  for (std::size_t first = 0; first < num_chunks; first += kChunksPerBatch) {
+  for (std::size_t first = 0; first < num_chunks; first += per_batch) {
     throw_if_cancelled(options.cancel);
-    const std::size_t batch = std::min(kChunksPerBatch, num_chunks - first);
+    if (!fixed && first > 0) {
+      const double wanted =
+          static_cast<double>(kSurvivors) /
+          std::max(1e-6, static_cast<double>(survivors) / static_cast<double>(per_batch * kChunk));
+      per_batch = std::clamp<std::size_t>(static_cast<std::size_t>(wanted) / kChunk, 1, max_chunks);
+    }
+    const std::size_t batch = std::min(per_batch, num_chunks - first);
+    const std::size_t n = std::min(batch * kChunk, mc_total - first * kChunk);
+    // 1. Generate; sort keys (cell's Morton code, sample index) for the locality of step 2.
     parallel_for(batch, options.threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
         const std::size_t c = first + k;
-        mc.chunk(options.seed, c, std::min(kChunk, mc_total - c * kChunk),
-                 buffer.data() + k * kChunk);
+        const std::size_t m = std::min(kChunk, n - k * kChunk);
+        Sample* dst = buffer.data() + k * kChunk;
+        mc.chunk(options.seed, c, m, dst);
+        for (std::size_t i = k * kChunk; i < k * kChunk + m; ++i) {
+          order[i] = morton(buffer[i].p) << 32 | i;
+        }
       }
     });
-    // Poisson-disk pass. The samples are i.i.d., so their generation order already is a
-    // uniformly random visiting order (a shuffle would not change the distribution).
-    const std::size_t n_batch = std::min(batch * kChunk, mc_total - first * kChunk);
-    for (std::size_t i = 0; i < n_batch; ++i) {
-      ++result.monte_carlo_samples;
+    radix_sort_high32(order.data(), scratch.data(), n);
+    for (std::size_t k = 0; k < n; ++k) sorted[k] = buffer[order[k] & 0xffffffffU];
+    // 2. Against the earlier batches, in parallel (the grid is read only).
+    if (grid.empty()) {
+      std::fill_n(state.begin(), n, std::uint8_t{1});
+    } else {
+      parallel_for(
+          n, n < kParallelTests ? 1 : options.threads,
+          [&](std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) {
+              state[order[k] & 0xffffffffU] = grid.is_free(sorted[k].p, delta2) ? 1 : 0;
+            }
+          },
+          4096);
+    }
+    // 3. The survivors in sample order against this batch's points.
+    recent.clear();
+    survivors = 0;
+    std::size_t visited = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (state[i] == 0) continue;
+      ++survivors;
       const Sample& s = buffer[i];
-      if (!grid.is_free(s.p, delta2)) continue;
-      grid.insert(s.p);
+      if (!recent.is_free(s.p, delta2)) {
+        state[i] = 0;
+        continue;
+      }
+      state[i] = 2;
+      recent.insert(s.p);
       out.positions.push_back(s.p);
       out.normals.push_back(mesh.triangle_normal(s.triangle));
       out.triangles.push_back(s.triangle);
       if (out.size() >= result.target_count) {
         result.stop = SamplingStop::kTargetReached;
+        visited = i + 1;
         break;
       }
     }
+    result.monte_carlo_samples += visited;
     if (result.stop == SamplingStop::kTargetReached) break;
+    // 4. This batch's points into the big grid, in Morton order.
+    for (std::size_t k = 0; k < n; ++k) {
+      if (state[order[k] & 0xffffffffU] == 2) grid.insert(sorted[k].p);
+    }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

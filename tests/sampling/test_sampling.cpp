@@ -17,13 +17,37 @@ using namespace sightline;
 namespace {
 
 SamplingResult sample(const TriangleMesh& m, double delta, std::uint64_t seed = 1, int threads = 1,
-                      double oversampling = 10) {
+                      double oversampling = 10, std::size_t batch_samples = 0) {
   SamplingOptions o;
   o.delta_max = delta;
   o.seed = seed;
   o.threads = threads;
   o.oversampling = oversampling;
+  o.batch_samples = batch_samples;
   return sample_surface(m, o);
+}
+
+// The definition of the Poisson pass, by brute force: the Monte Carlo stream in its order, each
+// sample kept iff no kept sample is closer than delta (O(samples x kept) distance tests).
+SurfacePoints greedy_by_brute_force(const TriangleMesh& m, double delta, std::uint64_t seed,
+                                    double oversampling) {
+  const auto n = static_cast<std::size_t>(std::ceil(oversampling * m.area() / (delta * delta)));
+  const SurfacePoints stream = sample_monte_carlo(m, n, seed, 1);
+  SurfacePoints kept;
+  for (std::size_t i = 0; i < stream.size(); ++i) {
+    bool free = true;
+    for (const Vec3& q : kept.positions) {
+      if ((q - stream.positions[i]).squaredNorm() < delta * delta) {
+        free = false;
+        break;
+      }
+    }
+    if (!free) continue;
+    kept.positions.push_back(stream.positions[i]);
+    kept.normals.push_back(stream.normals[i]);
+    kept.triangles.push_back(stream.triangles[i]);
+  }
+  return kept;
 }
 
 // O(n^2) check of the Poisson-disk property with the same predicate (d^2 < delta^2 rejects).
@@ -327,4 +351,86 @@ TEST(Sampling, InvalidOptionsAndMeshesAreRejected) {
   bad.vertices[0].x() = std::nan("");
   EXPECT_THROW(sample_surface(bad, SamplingOptions{}), Error);
   EXPECT_THROW(sample_surface(TriangleMesh{}, SamplingOptions{}), Error);
+}
+
+// The batched, partly parallel pass gives exactly the sequential greedy pass over the Monte Carlo
+// stream, whatever the batch size (one chunk .. all samples in one batch) and thread count. A
+// sampler that tested a batch only against earlier batches, or the survivors in Morton instead of
+// sample order, keeps other points (and violates the spacing within a batch).
+TEST(Sampling, EqualsTheSequentialGreedyPassForAnyBatchAndThreadCount) {
+  const double delta = 1e-3;
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+  };
+  const std::array<Case, 2> cases = {Case{"sphere", shapes::sphere(0.012, 3)},
+                                     Case{"box", shapes::box(Vec3(0.02, 0.015, 0.004), 1)}};
+  for (const Case& c : cases) {
+    const SurfacePoints expected = greedy_by_brute_force(c.mesh, delta, 5, 10);
+    ASSERT_GT(expected.size(), 500u) << c.name;  // >= 8800 samples: 3 batches at the smallest
+    for (const std::size_t batch : {std::size_t{4096}, std::size_t{12288}, std::size_t{0}}) {
+      for (const int threads : {1, 2, 4}) {
+        const SamplingResult r = sample(c.mesh, delta, 5, threads, 10, batch);
+        ASSERT_EQ(r.points.size(), expected.size()) << c.name << " batch " << batch;
+        EXPECT_EQ(r.points.positions, expected.positions) << c.name << " batch " << batch;
+        EXPECT_EQ(r.points.normals, expected.normals) << c.name;
+        EXPECT_EQ(r.points.triangles, expected.triangles) << c.name;
+        EXPECT_EQ(r.stop, SamplingStop::kSamplesExhausted);
+      }
+    }
+  }
+}
+
+TEST(Sampling, SameSeedSameResultAtOneTwoAndFourThreads) {
+  const TriangleMesh m = shapes::sphere(0.05, 3);  // ~31000 samples: several batches
+  const SamplingResult a = sample(m, 1e-3, 11, 1, 10, 8192);
+  ASSERT_GT(a.monte_carlo_samples, 3u * 8192u);
+  for (const int threads : {2, 4}) {
+    const SamplingResult b = sample(m, 1e-3, 11, threads, 10, 8192);
+    EXPECT_EQ(a.points.positions, b.points.positions) << threads;
+    EXPECT_EQ(a.points.triangles, b.points.triangles) << threads;
+    EXPECT_EQ(a.monte_carlo_samples, b.monte_carlo_samples);
+  }
+}
+
+TEST(Sampling, SpacingHoldsAcrossBatchesOnAThinPlate) {
+  // A 40 x 40 mm plate 0.4 mm thick at delta 1 mm: points on the two faces face each other at
+  // 0.4 delta, so a batch that missed a neighbour of an earlier batch or of its own would put
+  // pairs closer than delta. Small batches make most conflicts cross a batch boundary.
+  const double delta = 1e-3;
+  const TriangleMesh m = shapes::box(Vec3(0.04, 0.04, 0.4 * delta), 2);
+  for (const std::size_t batch : {std::size_t{4096}, std::size_t{0}}) {
+    const SamplingResult r = sample(m, delta, 3, 2, 10, batch);
+    EXPECT_GT(r.points.size(), 900u);  // the two faces act as one sheet of 1600 delta^2
+    expect_min_spacing(r.points, delta);
+    expect_on_source_triangles(m, r.points);
+  }
+}
+
+TEST(Sampling, EverySampleIsCoveredAndTheCountIsWithinTheoryOnAPlane) {
+  // Maximality, the coverage oracle: every Monte Carlo sample is kept or within delta of a kept
+  // point (brute force over the whole stream). Then disks of radius delta around the kept points
+  // cover the plane up to regions no sample fell in, so count >= area / (pi delta^2) = 0.318 per
+  // delta^2 (less that uncovered fraction), while random sequential adsorption cannot pass its
+  // jamming limit 0.697 per delta^2 (Hinrichsen, Feder & Jossang 1986). A pass that dropped
+  // survivors of a batch breaks the first; one that missed conflicts across batches the second.
+  const double delta = 1e-3;
+  const TriangleMesh m = shapes::plane(60 * delta, 4);
+  const SamplingResult r = sample(m, delta, 9, 2, 10, 4096);
+  const SurfacePoints stream = sample_monte_carlo(m, r.monte_carlo_samples, 9, 1);
+  std::size_t uncovered = 0;
+  for (const Vec3& s : stream.positions) {
+    bool covered = false;
+    for (const Vec3& q : r.points.positions) {
+      if ((q - s).squaredNorm() < delta * delta) {
+        covered = true;
+        break;
+      }
+    }
+    if (!covered) ++uncovered;
+  }
+  EXPECT_EQ(uncovered, 0u);
+  const double per_delta2 = static_cast<double>(r.points.size()) / (m.area() / (delta * delta));
+  EXPECT_GT(per_delta2, 1.0 / std::numbers::pi);
+  EXPECT_LT(per_delta2, 0.697);
 }

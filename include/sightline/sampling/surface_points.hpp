@@ -25,6 +25,9 @@ struct SamplingOptions {
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all hardware threads; the result does not depend on it
   std::size_t max_points = 50'000'000;  ///< guard against absurd requests (area / delta^2)
+  /// Monte Carlo samples per elimination batch, rounded down to whole 4096-sample chunks (at
+  /// least one); 0 = automatic (65536). Memory and speed only: the points do not depend on it.
+  std::size_t batch_samples = 0;
   const CancelToken* cancel = nullptr;  ///< polled between sample batches (throws Cancelled)
   [[nodiscard]] std::string validate() const;
 };
@@ -43,8 +46,12 @@ struct SamplingResult {
 };
 
 /// Monte Carlo sampling (oversampling * area / delta_max^2 i.i.d. area-uniform points) followed
-/// by Poisson-disk subsampling: accepted points are pairwise >= delta_max apart; stops at
-/// target_count or when the samples run out. Same seed -> same points for any thread count.
+/// by Poisson-disk subsampling: the greedy sequential pass over the samples in their order (a
+/// sample is kept iff it is >= delta_max from every sample kept before it; the samples are the
+/// stream sample_monte_carlo(mesh, n, seed) draws), so kept points are pairwise >= delta_max
+/// apart; stops at target_count or when the samples run out. The pass runs batch by batch, in
+/// parallel where the result allows it; same seed -> same points for any thread count and
+/// batch size.
 /// Throws sightline::Error on invalid options, an invalid or zero-area mesh, or a target count
 /// above max_points.
 SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& options);
