@@ -12,7 +12,9 @@
 // thread for the old and the new pass, wall seconds of the new pass at 2 threads, medians,
 // microseconds per accepted point, and /proc/loadavg before and after.
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -52,6 +54,116 @@ std::string loadavg() {
   in >> a >> b >> c;
   return a + " " + b + " " + c;
 }
+
+/// The old sampler's grid (83b0152): an open-addressing hash of cells (edge delta_max), each a
+/// linked list of accepted points (indices into `points`, chained through `next`).
+class PoissonGrid {
+ public:
+  PoissonGrid(const Vec3& origin, double cell) : origin_(origin), inv_cell_(1.0 / cell) {
+    slots_.assign(1024, Slot{});
+    mask_ = slots_.size() - 1;
+    // Neighbour offsets sorted by how likely they hold a conflicting point: centre, faces,
+    // edges, corners (early exit on the first conflict).
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) offsets_.push_back({dx, dy, dz});
+      }
+    }
+    std::stable_sort(offsets_.begin(), offsets_.end(), [](const auto& a, const auto& b) {
+      return std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]) <
+             std::abs(b[0]) + std::abs(b[1]) + std::abs(b[2]);
+    });
+  }
+
+  /// True if no accepted point q has |p - q| < r (r = the cell edge, squared r2).
+  [[nodiscard]] bool is_free(const Vec3& p, double r2) const {
+    const Vec3 s = (p - origin_) * inv_cell_;
+    const std::array<std::int64_t, 3> c = {static_cast<std::int64_t>(std::floor(s.x())),
+                                           static_cast<std::int64_t>(std::floor(s.y())),
+                                           static_cast<std::int64_t>(std::floor(s.z()))};
+    // Distance (in cells) from p to the low and high faces of its cell, per axis.
+    std::array<double, 3> lo{}, hi{};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = s[a] - static_cast<double>(c[a]);
+      hi[a] = 1.0 - lo[a];
+    }
+    for (const auto& o : offsets_) {
+      double d2 = 0.0;  // squared distance from p to the neighbour cell's box, in cells
+      for (int a = 0; a < 3; ++a) {
+        const double d = o[a] < 0 ? lo[a] : (o[a] > 0 ? hi[a] : 0.0);
+        d2 += d * d;
+      }
+      if (d2 > 1.0 + 1e-9) continue;  // margin covers rounding of the scaled coordinates
+      const std::uint64_t key = pack(c[0] + o[0], c[1] + o[1], c[2] + o[2]);
+      for (std::int32_t i = find(key); i >= 0; i = next_[static_cast<std::size_t>(i)]) {
+        if ((points_[static_cast<std::size_t>(i)] - p).squaredNorm() < r2) return false;
+      }
+    }
+    return true;
+  }
+
+  void insert(const Vec3& p) {
+    if (2 * (used_ + 1) > slots_.size()) grow();
+    const Vec3 s = (p - origin_) * inv_cell_;
+    const auto x = static_cast<std::int64_t>(std::floor(s.x()));
+    const auto y = static_cast<std::int64_t>(std::floor(s.y()));
+    const auto z = static_cast<std::int64_t>(std::floor(s.z()));
+    const auto index = static_cast<std::int32_t>(points_.size());
+    points_.push_back(p);
+    Slot& slot = probe(pack(x, y, z));
+    if (slot.head < 0) {
+      slot.key = pack(x, y, z);
+      ++used_;
+    }
+    next_.push_back(slot.head);
+    slot.head = index;
+  }
+
+ private:
+  // A cell key packs the three cell coordinates modulo 2^21. Distinct cells that wrap onto the
+  // same key share a list, which costs time but not correctness (distances are checked).
+  struct Slot {
+    std::uint64_t key = 0;
+    std::int32_t head = -1;
+  };
+
+  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    constexpr std::uint64_t m = (1ULL << 21) - 1;
+    return (static_cast<std::uint64_t>(x) & m) << 42 | (static_cast<std::uint64_t>(y) & m) << 21 |
+           (static_cast<std::uint64_t>(z) & m);
+  }
+  [[nodiscard]] std::int32_t find(std::uint64_t key) const {
+    for (std::size_t h = static_cast<std::size_t>(mix64(key)) & mask_;; h = (h + 1) & mask_) {
+      const Slot& s = slots_[h];
+      if (s.head < 0) return -1;
+      if (s.key == key) return s.head;
+    }
+  }
+  Slot& probe(std::uint64_t key) {
+    for (std::size_t h = static_cast<std::size_t>(mix64(key)) & mask_;; h = (h + 1) & mask_) {
+      Slot& s = slots_[h];
+      if (s.head < 0 || s.key == key) return s;
+    }
+  }
+  void grow() {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    slots_.assign(old.size() * 2, Slot{});
+    mask_ = slots_.size() - 1;
+    for (const Slot& s : old) {
+      if (s.head >= 0) probe(s.key) = s;
+    }
+  }
+
+  Vec3 origin_;
+  double inv_cell_;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+  std::size_t used_ = 0;
+  std::vector<Vec3> points_;
+  std::vector<std::int32_t> next_;
+  std::vector<std::array<int, 3>> offsets_;
+};
 
 /// The sampler as it was at 83b0152: every sample in stream order against one hash grid of all
 /// accepted points (the grid outgrows the caches as the part grows: the cost this bench shows).

@@ -22,25 +22,26 @@ using sampling_detail::BrickGrid;
 using sampling_detail::kChunk;
 using sampling_detail::MonteCarlo;
 using sampling_detail::MortonKey;
-using sampling_detail::PoissonGrid;
 using sampling_detail::radix_sort_high32;
 using sampling_detail::Sample;
 
 // Monte Carlo samples are drawn in fixed-size chunks, chunk c from derive_seed(seed, c), so the
 // sample sequence does not depend on the thread count. The points are the greedy sequential
 // (random sequential adsorption) pass over that sequence: sample i is accepted iff it is >=
-// delta_max from every sample accepted before it. The pass runs a batch of chunks at a time:
+// delta_max from every sample accepted before it. A plain pass tests the samples in their random
+// order against one grid of all accepted points, which outgrows the caches as the part grows (at
+// 650 k points nearly every test misses). Here the pass runs a batch of chunks at a time:
 //  1. the batch is generated in parallel;
 //  2. every sample of the batch is tested against the points accepted in earlier batches (fixed
-//     during the batch, so the tests are independent: parallel, in Morton order of their cells so
-//     that neighbouring tests share the grid's cache lines; see docs/performance.md);
-//  3. the survivors are taken in sample order against the points accepted so far in this batch
-//     (a small grid that stays in cache), which gives exactly the sequential result;
+//     during the batch, so the tests are independent: parallel, and in Morton order of their
+//     cells so that consecutive tests find the grid's bricks in cache; docs/performance.md);
+//  3. the survivors are taken in sample order against the points accepted so far in this batch,
+//     which gives exactly the sequential result (a sample is kept iff it clears both sets);
 //  4. the batch's points are added to the big grid in Morton order.
 // Memory is bounded by the batch, the pass can stop at the target, and the points equal the plain
 // sequential pass for any thread count and batch size.
 constexpr std::size_t kSurvivors = 65536;
-constexpr std::size_t kMaxBatchChunks = 256;   // 1 M samples, 48 MB of batch buffers
+constexpr std::size_t kMaxBatchChunks = 256;   // 1 M samples, 81 MB of batch buffers
 constexpr std::size_t kParallelTests = 16384;  // fewer tests than this run on one thread
 
 /// A count (whole number) in words: exact digits when it fits, else scientific.
@@ -137,13 +138,12 @@ SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& o
                fixed ? std::max<std::size_t>(1, options.batch_samples / kChunk) : kMaxBatchChunks);
   std::size_t per_batch = fixed ? max_chunks : std::min(max_chunks, kSurvivors / kChunk);
 
-  BrickGrid grid(box.min, options.delta_max);      // points of earlier batches
-  PoissonGrid recent(box.min, options.delta_max);  // points of the current batch
+  BrickGrid grid(box.min, options.delta_max);    // points of earlier batches
+  BrickGrid recent(box.min, options.delta_max);  // points of the current batch
   const MortonKey morton(box, options.delta_max);
-  const std::size_t capacity = max_chunks * kChunk;
-  std::vector<Sample> buffer(capacity), sorted(capacity);
-  std::vector<std::uint64_t> order(capacity), scratch(capacity);
-  std::vector<std::uint8_t> state(capacity);  // 1 = free of earlier batches, 2 = accepted
+  std::vector<Sample> buffer, sorted;  // the batch in sample order, in Morton order
+  std::vector<std::uint64_t> order, scratch;
+  std::vector<std::uint8_t> state;  // 1 = free of earlier batches, 2 = accepted
   SurfacePoints& out = result.points;
   out.positions.reserve(std::min<std::size_t>(result.target_count, 1u << 20));
   std::size_t survivors = 0;  // of the last batch
@@ -158,6 +158,11 @@ SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& o
     }
     const std::size_t batch = std::min(per_batch, num_chunks - first);
     const std::size_t n = std::min(batch * kChunk, mc_total - first * kChunk);
+    if (buffer.size() < n) {  // grows with the batches (up to max_chunks)
+      for (auto* v : {&buffer, &sorted}) v->resize(n);
+      for (auto* v : {&order, &scratch}) v->resize(n);
+      state.resize(n);
+    }
     // 1. Generate; sort keys (cell's Morton code, sample index) for the locality of step 2.
     parallel_for(batch, options.threads, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
