@@ -55,6 +55,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--plan-sizes", default="200,400,800")
     ap.add_argument("--skip-sampling", action="store_true")
+    ap.add_argument("--plan-args", default="",
+                    help="extra plan options, e.g. '--coverage 0' (no set cover or tour)")
     ap.add_argument("--out", required=True, help="prefix, e.g. docs/results/sampling-abc1234")
     a = ap.parse_args()
     bench = os.path.join(a.build, "bench", "bench_sampling")
@@ -80,17 +82,17 @@ def main():
         with open(a.out + "-plan.jsonl", "w") as f:
             for mesh, extra, name in runs:
                 before = loadavg()
-                out, err, st = time_v([cli, "plan", mesh] + extra +
+                out, err, st = time_v([cli, "plan", mesh] + extra + a.plan_args.split() +
                                       ["-o", os.path.join(tmp, "plan.json"), "--json", "-q"])
                 d = json.loads(out)
-                row = {"case": name, "commit": commit, "points": d["input"]["points"],
+                row = {"case": name, "commit": commit, "plan_args": a.plan_args, "points": d["input"]["points"],
                        "triangles": d["input"]["mesh_stats"]["triangles"],
                        "sampling_s": d["input"]["sampling_seconds"],
                        "timings_s": d["timings"], "rays_cast": d["statistics"]["rays_cast"],
                        "viewpoints_simulated": d["statistics"]["viewpoints_simulated"],
                        "poses_simulated": d["statistics"].get("poses_simulated"),
-                       "views": d["selected"]["count"], "auc": d["evaluation"]["auc"],
-                       "c6": d["evaluation"]["c6"], "loadavg_before": before,
+                       "views": d.get("selected", {}).get("count"), "auc": d.get("evaluation", {}).get("auc"),
+                       "c6": d.get("evaluation", {}).get("c6"), "loadavg_before": before,
                        "loadavg_after": loadavg()}
                 row.update(st)
                 f.write(json.dumps(row) + "\n")
