@@ -25,8 +25,9 @@ struct SamplingOptions {
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all hardware threads; the result does not depend on it
   std::size_t max_points = 50'000'000;  ///< guard against absurd requests (area / delta^2)
-  /// Monte Carlo samples per elimination batch, rounded down to whole 4096-sample chunks (at
-  /// least one); 0 = automatic (65536). Memory and speed only: the points do not depend on it.
+  /// Monte Carlo samples per batch of the Poisson pass, rounded down to whole 4096-sample chunks
+  /// (at least one); 0 = automatic (sized so that about 65536 samples survive the test against
+  /// earlier batches, at most 1 M). Memory and speed only: the points do not depend on it.
   std::size_t batch_samples = 0;
   const CancelToken* cancel = nullptr;  ///< polled between sample batches (throws Cancelled)
   [[nodiscard]] std::string validate() const;
