@@ -26,7 +26,7 @@ struct Sample {
 };
 
 /// The grid of the points accepted in earlier batches: bricks of 4 x 4 x 4 cells of edge
-/// delta_max in an open-addressing table, each brick holding its points contiguously. A test
+/// delta_max in an open-addressing table, each brick holding its points in pages of 16. A test
 /// scans the points of the 1 to 8 bricks its delta-ball overlaps (about 2 to 4 on average, 10-15
 /// points each, read in sequence) instead of chasing up to 27 cell lists through the whole point
 /// array; tests in Morton order find their bricks in cache. Reads are thread-safe (const);
@@ -44,6 +44,8 @@ class BrickGrid {
   void clear() {
     std::fill(slots_.begin(), slots_.end(), Slot{});
     bricks_.clear();
+    pool_.clear();
+    next_page_.clear();
   }
 
   /// True if no point q has |p - q|^2 < r2, where r = the cell edge (a quarter brick).
@@ -60,8 +62,16 @@ class BrickGrid {
         for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
           const std::int32_t b = find(pack(x, y, z));
           if (b < 0) continue;
-          for (const Vec3& q : bricks_[static_cast<std::size_t>(b)]) {
-            if ((q - p).squaredNorm() < r2) return false;
+          const Brick& brick = bricks_[static_cast<std::size_t>(b)];
+          std::size_t left = brick.count;
+          for (std::int32_t page = brick.first; page >= 0;
+               page = next_page_[static_cast<std::size_t>(page)]) {
+            const Vec3* q = pool_.data() + static_cast<std::size_t>(page) * kPage;
+            const std::size_t m = std::min(left, kPage);
+            for (std::size_t i = 0; i < m; ++i) {
+              if ((q[i] - p).squaredNorm() < r2) return false;
+            }
+            left -= m;
           }
         }
       }
@@ -84,13 +94,33 @@ class BrickGrid {
       slot->brick = static_cast<std::int32_t>(bricks_.size());
       bricks_.emplace_back();
     }
-    bricks_[static_cast<std::size_t>(slot->brick)].push_back(p);
+    Brick& brick = bricks_[static_cast<std::size_t>(slot->brick)];
+    if (brick.count % kPage == 0) {  // a new page, chained after the brick's last one
+      const auto page = static_cast<std::int32_t>(next_page_.size());
+      next_page_.push_back(-1);
+      pool_.resize(pool_.size() + kPage);
+      if (brick.first < 0) {
+        brick.first = page;
+      } else {
+        next_page_[static_cast<std::size_t>(brick.last)] = page;
+      }
+      brick.last = page;
+    }
+    pool_[static_cast<std::size_t>(brick.last) * kPage + brick.count % kPage] = p;
+    ++brick.count;
   }
 
  private:
   struct Slot {
     std::uint64_t key = 0;
     std::int32_t brick = -1;
+  };
+  // A brick's points fill pages of kPage points in one pool (one allocation for all bricks, so
+  // the grid leaves no scattered small blocks in the heap when it is freed).
+  static constexpr std::size_t kPage = 16;
+  struct Brick {
+    std::int32_t first = -1, last = -1;  // pages
+    std::size_t count = 0;
   };
 
   // Brick coordinates modulo 2^21: bricks that wrap onto one key share a record, which costs time
@@ -127,7 +157,9 @@ class BrickGrid {
   double inv_brick_;
   std::vector<Slot> slots_;
   std::size_t mask_ = 0;
-  std::vector<std::vector<Vec3>> bricks_;
+  std::vector<Brick> bricks_;
+  std::vector<Vec3> pool_;
+  std::vector<std::int32_t> next_page_;
 };
 
 /// 30-bit Morton code of a point's grid cell (cells of edge delta_max, or coarser by powers of 2

@@ -145,7 +145,10 @@ SamplingResult sample_surface(const TriangleMesh& mesh, const SamplingOptions& o
   std::vector<std::uint64_t> order, scratch;
   std::vector<std::uint8_t> state;  // 1 = free of earlier batches, 2 = accepted
   SurfacePoints& out = result.points;
-  out.positions.reserve(std::min<std::size_t>(result.target_count, 1u << 20));
+  const std::size_t expected = std::min<std::size_t>(result.target_count, 1u << 20);
+  out.positions.reserve(expected);
+  out.normals.reserve(expected);
+  out.triangles.reserve(expected);
   std::size_t survivors = 0;  // of the last batch
 
   for (std::size_t first = 0; first < num_chunks; first += per_batch) {
