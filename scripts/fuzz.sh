@@ -5,7 +5,7 @@
 # Seeds: the shipped data files plus parts, views and a plan generated here by the release build
 # (scripts/setup.sh builds it). An input slower than 1 s, a crash, a leak, a sanitizer report or a
 # raw (non-sightline) exception is a finding: libFuzzer stops and writes the input to
-# build/fuzz/findings/. A summary line per target goes to build/fuzz/summary.txt.
+# build/fuzz/findings/. A summary line per target is appended to build/fuzz/summary.txt.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-600}"
@@ -77,8 +77,9 @@ cp "$root"/data/sensors/*.yaml "$seeds/sensor_yaml/"
 cp "$root"/data/cells/*.yaml "$seeds/cell_yaml/"
 cp "$root"/data/examples/*.json "$seeds/views_json/"
 
+# Appended to, so that two invocations (two targets at a time on two cores) share one summary.
 summary="$build/summary.txt"
-: >"$summary"
+echo "# $(date -u '+%F %T') commit $(git -C "$root" rev-parse --short HEAD), load $(cut -d' ' -f1 /proc/loadavg)" >>"$summary"
 status=0
 for t in "${targets[@]}"; do
   corpus="$build/corpus/$t"
@@ -86,17 +87,26 @@ for t in "${targets[@]}"; do
   log="$build/fuzz_$t.log"
   echo "fuzz: $t for ${seconds} s" >&2
   set +e
+  started=$SECONDS
+  touch "$log.start"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=4096 \
     -max_len=65536 -artifact_prefix="$build/findings/${t}-" -print_final_stats=1 \
     "$corpus" "$seeds/$t" >"$log" 2>&1
   rc=$?
+  ran=$((SECONDS - started))
   set -e
   stat() { grep -o "$1" "$log" | tail -1 | grep -o '[0-9]*$' || echo "?"; }
   runs=$(stat 'stat::number_of_executed_units: *[0-9]*')
   cov=$(stat 'cov: [0-9]*')
   slowest=$(stat 'stat::slowest_unit_time_sec: *[0-9]*')
-  line="$t: exit $rc, ${runs} inputs in ${seconds} s, coverage ${cov} edges, slowest ${slowest} s"
+  line="$t: exit $rc, ${runs} inputs in ${ran} of ${seconds} s, coverage ${cov} edges, slowest ${slowest} s"
+  # A timeout is re-run alone: on a loaded machine libFuzzer's 1 s alarm can fire on an input
+  # that takes milliseconds, so the line says how long the input takes by itself.
+  for art in $(find "$build/findings" -name "${t}-timeout-*" -newer "$log.start"); do
+    alone=$( { TIMEFORMAT=%R; time "$build/tests/fuzz/fuzz_$t" "$art" >/dev/null 2>&1; } 2>&1)
+    line="$line; timeout input $(basename "$art") takes ${alone} s alone"
+  done
   echo "$line" | tee -a "$summary" >&2
   ((rc == 0)) || status=1
 done
