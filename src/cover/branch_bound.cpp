@@ -62,6 +62,16 @@ struct SharedState {
   Clock::time_point deadline;
   bool has_deadline = false;
   const CancelToken* cancel = nullptr;
+  // The clock and the cancel token are read every (check_mask + 1) nodes. A node costs about
+  // columns x words popcounts: every 1024 nodes on small problems, every node on large ones
+  // (the 800 mm dragon: 1684 columns x 10 k words, milliseconds a node; checking every 1024
+  // nodes overran a 10 s limit by minutes).
+  std::uint64_t check_mask = 1023;
+
+  void check_clock() {
+    if (has_deadline && Clock::now() > deadline) timed_out = true;
+    if (is_cancelled(cancel)) timed_out = true;
+  }
 };
 
 // Depth-first search inside one root branch; one per task (owns its buffers).
@@ -135,10 +145,7 @@ class Searcher {
       why = Outcome::kExhausted;  // this branch's own count: the same on every run
       return true;
     }
-    if ((++nodes_ & 1023) == 0) {
-      if (shared_.has_deadline && Clock::now() > shared_.deadline) shared_.timed_out = true;
-      if (is_cancelled(shared_.cancel)) shared_.timed_out = true;
-    }
+    if ((++nodes_ & shared_.check_mask) == 0) shared_.check_clock();
     if (shared_.timed_out.load(std::memory_order_relaxed)) {
       why = Outcome::kTimedOut;
       return true;
@@ -198,6 +205,7 @@ Decision decide(const BitProblem& p, std::size_t picks, std::size_t target, int 
       branches, threads,
       [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
+          shared.check_clock();  // a root branch's first children list is a node's work too
           if (shared.timed_out || shared.found_branch.load() < i) return;
           Searcher s(p, picks, target, shared, i, share);
           s.choose(0, root[i].column);
@@ -267,6 +275,8 @@ BranchAndBoundResult branch_and_bound_cover(const VisibilityMatrix& a, const Bit
   r.reduced_columns = p.original.size();
   SharedState shared;
   shared.cancel = options.cancel;
+  if (static_cast<double>(p.words) * static_cast<double>(p.original.size()) > 65536.0)
+    shared.check_mask = 0;
   if (options.time_limit > 0) {
     shared.has_deadline = true;
     shared.deadline = start + std::chrono::duration_cast<Clock::duration>(

@@ -547,6 +547,21 @@ TEST(ExactCover, BranchAndBoundStopsOnTimeWithAValidBound) {
   EXPECT_LT(r.seconds, 20.0);  // stopped, not searched to the end (a loose functional check)
 }
 
+TEST(SetCover, BranchAndBoundReadsTheClockEveryNodeOnLargeProblems) {
+  // 600 columns x 128 words: a node costs ~77 k popcounts, so the clock is read at every node.
+  // Reading it every 1024 nodes (as before) let the 800 mm dragon's 10 s cap run for 552 s; here
+  // it would search at least 1024 nodes past a 1 ms budget before noticing.
+  const auto a = random_matrix(8192, 600, 0.03, 21, true);
+  SetCoverOptions o;
+  o.coverage_target = 0.9;
+  o.time_limit = 1e-6;  // the branch and bound gets its 1 ms floor
+  const auto r = vns_set_cover(a, o);
+  EXPECT_TRUE(r.time_capped);
+  EXPECT_FALSE(r.bound_exhausted);
+  EXPECT_LT(r.bound_nodes, 1024u);
+  EXPECT_GE(r.covered_points, required_points(0.9, 8192));
+}
+
 }  // namespace
 }  // namespace sightline
 
