@@ -89,37 +89,53 @@ std::filesystem::path resolve_mesh(const std::filesystem::path& plan, const std:
                         "the mesh it names, " + mesh + ", does not exist (nor beside the plan)"));
 }
 
+// Read-only look-ups for the figures, which older or edited documents may lack: a missing key (or a
+// non-object) gives null, or the default. (nlohmann's const operator[] on a missing key is
+// undefined behaviour: fuzzing found it reading freed memory.)
+const json& member(const json& o, const char* key) {
+  static const json kNull;
+  if (!o.is_object()) return kNull;
+  const auto it = o.find(key);
+  return it == o.end() ? kNull : *it;
+}
+template <class T>
+json value_or(const json& o, const char* key, T fallback) {
+  const json& v = member(o, key);
+  return v.is_null() ? json(fallback) : v;
+}
+
 std::string figures_of(const json& doc) {
   json f;
-  f["mesh"] = doc["input"]["mesh"];
-  f["points"] = doc["input"]["points"];
-  f["sensor"] = doc["sensor"]["name"];
-  if (doc["input"].contains("faces")) f["faces"] = doc["input"]["faces"];  // per CAD face
-  f["parameters"] = doc["parameters"];
-  if (doc.contains("evaluation")) f["evaluation"] = doc["evaluation"];
+  const json& input = member(doc, "input");
+  f["mesh"] = member(input, "mesh");
+  f["points"] = member(input, "points");
+  f["sensor"] = member(member(doc, "sensor"), "name");
+  if (input.contains("faces")) f["faces"] = input.at("faces");  // per CAD face
+  f["parameters"] = member(doc, "parameters");
+  if (doc.contains("evaluation")) f["evaluation"] = doc.at("evaluation");
   if (doc.contains("statistics"))
-    f["viewpoints_simulated"] = doc["statistics"].value("viewpoints_simulated", 0);
+    f["viewpoints_simulated"] = value_or(member(doc, "statistics"), "viewpoints_simulated", 0);
   const json* sel = nullptr;
   if (doc.contains("cell")) {
-    const json& c = doc["cell"];
-    sel = &c["selected"];
-    f["cell"] = {{"name", c["name"]},
-                 {"controller", c.value("controller", "")},
-                 {"axes", c.value("axes", json::array())},
-                 {"cycle_time", c.value("cycle_time", json::object())},
-                 {"tour_seconds", c["tour"].value("seconds", 0.0)},
-                 {"failed_legs", c["paths"].value("failed", 0)}};
+    const json& c = doc.at("cell");
+    sel = &member(c, "selected");
+    f["cell"] = {{"name", member(c, "name")},
+                 {"controller", value_or(c, "controller", "")},
+                 {"axes", value_or(c, "axes", json::array())},
+                 {"cycle_time", value_or(c, "cycle_time", json::object())},
+                 {"tour_seconds", value_or(member(c, "tour"), "seconds", 0.0)},
+                 {"failed_legs", value_or(member(c, "paths"), "failed", 0)}};
   } else if (doc.contains("selected")) {
-    sel = &doc["selected"];
-    if (doc.contains("tour")) f["tour_seconds"] = doc["tour"].value("seconds", 0.0);
+    sel = &doc.at("selected");
+    if (doc.contains("tour")) f["tour_seconds"] = value_or(doc.at("tour"), "seconds", 0.0);
   }
   if (sel != nullptr) {
-    f["selected"] = {{"count", sel->value("count", 0)},
-                     {"coverage", sel->value("coverage", 0.0)},
-                     {"target", sel->value("target", json())},
-                     {"optimal", sel->value("optimal", false)},
-                     {"lower_bound", sel->value("lower_bound", 0)},
-                     {"stop", sel->value("stop", "")}};
+    f["selected"] = {{"count", value_or(*sel, "count", 0)},
+                     {"coverage", value_or(*sel, "coverage", 0.0)},
+                     {"target", member(*sel, "target")},
+                     {"optimal", value_or(*sel, "optimal", false)},
+                     {"lower_bound", value_or(*sel, "lower_bound", 0)},
+                     {"stop", value_or(*sel, "stop", "")}};
   }
   return f.dump();
 }
@@ -177,8 +193,8 @@ PlanFile read_plan(const std::filesystem::path& plan_json) {
       }
     } else if (doc.contains("selected")) {
       views = &doc.at("selected").at("views");
-      if (doc.contains("tour") && doc["tour"].contains("home"))
-        plan.home = pose_of(doc["tour"]["home"], "tour.home");
+      if (const json& tour = member(doc, "tour"); tour.contains("home"))
+        plan.home = pose_of(tour.at("home"), "tour.home");
     }
     if (views == nullptr || views->empty())
       throw Error("has no selected views (planned with --coverage 0?)");

@@ -212,6 +212,30 @@ TEST(PlanFile, OlderDocumentsWithoutSettingsStillRead) {
   fs::remove_all(b.dir);
 }
 
+// Found by fuzzing (plan_json): the figures read keys the reader does not need with nlohmann's
+// const operator[], undefined behaviour for a missing key (ASan: heap-use-after-free). Such
+// documents read, their missing figures null or defaulted.
+TEST(PlanFile, FiguresOfADocumentMissingThemReadAsNull) {
+  const BoxPlan b = write_box_plan("figures");
+  auto doc = nlohmann::json::parse(std::ifstream(b.plan));
+  doc.erase("parameters");
+  doc.erase("statistics");
+  doc["sensor"] = 7;
+  doc["selected"].erase("count");
+  doc["selected"].erase("stop");
+  doc["tour"] = "not an object";
+  std::ofstream(b.plan) << doc.dump();
+  const PlanFile pf = read_plan(b.plan);
+  const auto figures = nlohmann::json::parse(pf.figures_json);
+  EXPECT_TRUE(figures.at("parameters").is_null());
+  EXPECT_TRUE(figures.at("sensor").is_null());
+  EXPECT_EQ(figures.at("selected").at("count").get<int>(), 0);
+  EXPECT_EQ(figures.at("selected").at("stop").get<std::string>(), "");
+  EXPECT_FALSE(pf.home.has_value());
+  EXPECT_FALSE(pf.selected.empty());
+  fs::remove_all(b.dir);
+}
+
 TEST(Render, FaceNoViewSeesHasTheNeverColour) {
   const fs::path dir = temp_dir("never");
   const fs::path mesh = dir / "box.ply";
