@@ -274,6 +274,7 @@ PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions
   s.refine_starts = p.refine_starts;
   s.race_rounds = p.race_rounds;
   s.climb_rounds = p.climb_rounds;
+  s.refine_sample = p.refine_sample;
   s.depth_shift = flag_value("--depth-shift", p.depth_shift, parse_length_mm);
   s.refine_shift = flag_value("--refine-shift", p.refine_shift, parse_length_mm);
   s.refine_tilt = flag_value("--refine-tilt", p.refine_tilt, parse_angle);

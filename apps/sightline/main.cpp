@@ -155,6 +155,9 @@ int main(int argc, char** argv) {
       ->add_option("--race-rounds", plan.race_rounds,
                    "Rounds each raced climb takes before the leader climbs on alone")
       ->check(kNonNegative);
+  plan_cmd->add_option("--refine-sample", plan.refine_sample,
+                       "Fraction of the uncovered points each refinement perturbation is scored "
+                       "on (the poses moved to are simulated on all points)");
   plan_cmd->add_option("--refine-shift", plan.refine_shift,
                        "Refinement shifts along the image axes");
   plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
@@ -282,6 +285,8 @@ int main(int argc, char** argv) {
                         "Climbs raced per refined view");
   bench_cmd->add_option("--race-rounds", bench.plan.race_rounds,
                         "Rounds of the race before the leader climbs on alone");
+  bench_cmd->add_option("--refine-sample", bench.plan.refine_sample,
+                        "Fraction of the uncovered points perturbations are scored on");
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");

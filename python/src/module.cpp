@@ -248,6 +248,7 @@ PlanSettings plan_settings(const py::dict& d) {
   s.refine_starts = d["refine_starts"].cast<int>();
   s.race_rounds = d["race_rounds"].cast<int>();
   s.climb_rounds = d["climb"].cast<int>();
+  s.refine_sample = d["refine_sample"].cast<double>();
   s.depth_shift = d["depth_shift"].cast<double>();
   s.refine_shift = d["refine_shift"].cast<double>();
   s.refine_tilt = d["refine_tilt"].cast<double>();
@@ -291,6 +292,7 @@ py::dict plan_defaults() {
   d["refine_starts"] = s.refine_starts;
   d["race_rounds"] = s.race_rounds;
   d["climb"] = s.climb_rounds;
+  d["refine_sample"] = s.refine_sample;
   d["depth_shift"] = s.depth_shift;
   d["refine_shift"] = s.refine_shift;
   d["refine_tilt"] = s.refine_tilt;

@@ -84,6 +84,7 @@ json views_json(const PartPlan& plan) {
                        {"climb_shrinks", o.refinement.climb_shrinks},
                        {"refine_starts", o.refinement.starts},
                        {"race_rounds", o.refinement.race_rounds},
+                       {"refine_sample", o.refinement.sample_fraction},
                        {"evaluation_views", o.evaluation_views}};
   json vps = json::array();
   const VisibilityMatrix& a = vp.candidates.visibility;

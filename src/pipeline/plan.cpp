@@ -43,6 +43,8 @@ std::string PlanSettings::validate() const {
   if (refine_starts < 1) return fmt::format("--refine-starts must be >= 1, got {}", refine_starts);
   if (race_rounds < 0) return fmt::format("--race-rounds must be >= 0, got {}", race_rounds);
   if (climb_rounds < 0) return fmt::format("--climb must be >= 0, got {}", climb_rounds);
+  if (!(refine_sample > 0 && refine_sample <= 1))
+    return fmt::format("--refine-sample must be a fraction in (0, 1], got {:.4g}", refine_sample);
   if (!finite_at_least(depth_shift, 0))
     return "--depth-shift must be a length >= 0, got " + mm(depth_shift);
   if (!finite_at_least(refine_shift, 0))
@@ -93,6 +95,7 @@ ViewPlannerOptions planner_options(const PlanSettings& s, const CancelToken* can
   o.refinement.climb_rounds = s.climb_rounds;
   o.refinement.starts = s.refine_starts;
   o.refinement.race_rounds = s.race_rounds;
+  o.refinement.sample_fraction = s.refine_sample;
   o.refinement.depth_shift = s.depth_shift;
   o.refinement.shift = s.refine_shift;
   o.refinement.tilt_deg = rad2deg(s.refine_tilt);

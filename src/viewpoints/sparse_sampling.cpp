@@ -180,6 +180,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     std::size_t column = 0;  // the candidate column it started from
     Pose pose;
     std::size_t gain = 0;
+    std::vector<std::uint32_t> measured;  // the pose's measured points among the masked ones
     RefinementOptions scale;
     std::vector<Pose> moves;
     int rounds = 0, shrinks = 0;
@@ -191,14 +192,19 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     Climb c;
     c.column = column;
     c.pose = candidates.views[column];
-    for (std::uint32_t r : candidates.visibility.column(column)) c.gain += uncovered[r];
+    for (std::uint32_t r : candidates.visibility.column(column)) {
+      if (uncovered[r]) c.measured.push_back(r);
+    }
+    c.gain = c.measured.size();
     c.scale = options;
     return c;
   };
   auto climb_round = [&](Climb& c) {
     ++c.rounds;
     const auto perturbed = refinement_perturbations(c.pose, scanner, c.scale);
-    const BestView best = best_view(scene, scanner, perturbed, masked, c.gain);
+    // The points hidden from the current pose are cast first by the perturbations that may lose.
+    const BestViewHint hint{c.pose, c.measured};
+    BestView best = best_view(scene, scanner, perturbed, masked, c.gain, &hint);
     st.views_simulated += best.views_cast;
     st.views_bounded += perturbed.size() - best.views_cast;
     st.rays_cast += best.rays_cast;
@@ -212,6 +218,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     }
     c.gain = best.visible;  // moved: try the same scale again from here
     c.pose = perturbed[*best.index];
+    c.measured = std::move(best.column);
     c.moves.push_back(c.pose);
   };
 

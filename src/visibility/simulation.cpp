@@ -261,6 +261,8 @@ struct Buffers {
   std::vector<Vec3> targets;
   std::vector<std::uint8_t> hidden;
   std::vector<std::uint8_t> seen;   // per alive: a camera saw it (fusion any)
+  std::vector<std::uint8_t> gone;   // per alive: hidden from the projector
+  std::vector<std::uint32_t> later;  // batch entries cast after the likely hidden ones
   std::vector<std::uint64_t> bits;  // one bit per point (original order), all zero at rest
 };
 
@@ -305,9 +307,11 @@ class ViewSimulator {
   }
 
   /// run() for a view whose cheap tests bound() already left in buf.alive and buf.pass.
+  /// likely_hidden (optional, per original index, need > 0 only): those points' rays go first.
   bool run_survivors(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
-                     ViewStats& stats, std::size_t need) const {
-    return line_of_sight(prepare(view), buf, stats, column, need);
+                     ViewStats& stats, std::size_t need,
+                     const std::vector<std::uint8_t>* likely_hidden = nullptr) const {
+    return line_of_sight(prepare(view), buf, stats, column, need, likely_hidden);
   }
 
   /// Simulates `view` into `column`. need > 0: gives up (returns false, column unspecified) as
@@ -408,7 +412,8 @@ class ViewSimulator {
   /// need > 0: casts in chunks and returns false as soon as fewer than `need` of the points can
   /// still be measured (`possible` counts the alive points not yet ruled out by a ray).
   bool line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
-                     std::vector<std::uint32_t>& column, std::size_t need) const {
+                     std::vector<std::uint32_t>& column, std::size_t need,
+                     const std::vector<std::uint8_t>* likely_hidden = nullptr) const {
     const std::size_t nc = scanner_.cameras.size();
     const bool any = scanner_.fusion == CameraFusion::kAny;
     const std::optional<PreparedDevice>& proj = d.proj;
@@ -421,6 +426,19 @@ class ViewSimulator {
       if (need == 0) {
         cast(origin, buf, stats);
         return true;
+      }
+      if (likely_hidden != nullptr) {
+        // The likely hidden first (a stable partition: the order stays a function of the data).
+        buf.later.clear();
+        std::size_t w = 0;
+        for (const std::uint32_t k : buf.batch) {
+          if ((*likely_hidden)[scene_.original[buf.alive[k]]]) {
+            buf.batch[w++] = k;
+          } else {
+            buf.later.push_back(k);
+          }
+        }
+        std::copy(buf.later.begin(), buf.later.end(), buf.batch.begin() + std::ptrdiff_t(w));
       }
       prepare_targets(buf);
       // No check can fail before `possible - need + 1` more rays are hidden: a chunk is that
@@ -441,9 +459,11 @@ class ViewSimulator {
       buf.batch.resize(buf.alive.size());
       std::iota(buf.batch.begin(), buf.batch.end(), 0u);
       if (!cast_bounded(proj->origin(), [](std::size_t) { return true; })) return false;
+      buf.gone.assign(buf.alive.size(), 0);
+      for (std::size_t b = 0; b < buf.batch.size(); ++b) buf.gone[buf.batch[b]] = buf.hidden[b];
       std::size_t w = 0;
       for (std::size_t k = 0; k < buf.alive.size(); ++k) {
-        if (buf.hidden[k]) continue;
+        if (buf.gone[k]) continue;
         buf.alive[w] = buf.alive[k];
         std::copy_n(buf.pass.begin() + k * nc, nc, buf.pass.begin() + w * nc);
         ++w;
@@ -615,7 +635,7 @@ tbb::enumerable_thread_specific<Buffers> make_buffers(std::size_t points) {
 
 BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
                    std::span<const Pose> views, const SimulationOptions& options,
-                   std::size_t must_exceed) {
+                   std::size_t must_exceed, const BestViewHint* hint) {
   check_inputs(scene, scanner, views, options);
   const SimulationScene::Impl& impl = scene.impl();
   const PointTable points(impl, options.point_mask);
@@ -650,6 +670,23 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   for (std::size_t j = 0; j < views.size(); ++j) {
     if (bound[j] > must_exceed) order.push_back(j);
   }
+  // The hint's likely hidden points: those passing the reference's cheap tests, not measured.
+  std::vector<std::uint8_t> likely_hidden;
+  if (hint != nullptr && !order.empty()) {
+    if (!hint->reference.position.allFinite() ||
+        !hint->reference.orientation.coeffs().allFinite()) {
+      throw Error("best view: the hint's reference pose is not finite");
+    }
+    Buffers& buf = buffers.local();
+    (void)sim.bound(hint->reference, buf);
+    likely_hidden.assign(impl.positions.size(), 0);
+    for (const std::uint32_t i : buf.alive) likely_hidden[impl.original[i]] = 1;
+    for (const std::uint32_t r : hint->measured) {
+      if (r >= likely_hidden.size()) throw Error("best view: a hint's measured point is out of range");
+      likely_hidden[r] = 0;
+    }
+  }
+  const std::vector<std::uint8_t>* first = hint != nullptr ? &likely_hidden : nullptr;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return bound[a] != bound[b] ? bound[a] > bound[b] : a < b;
   });
@@ -679,7 +716,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
             Survivors& sv = survivors[batch[i]];
             buf.alive.swap(sv.alive);
             buf.pass.swap(sv.pass);
-            complete[i] = sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i]);
+            complete[i] =
+                sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], first);
           }
         },
         1);
@@ -692,6 +730,7 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
       if (g > best.visible || (g == best.visible && best.index && j < *best.index)) {
         best.index = j;
         best.visible = g;
+        best.column.swap(column[i]);
       }
     }
   }

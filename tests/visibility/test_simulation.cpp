@@ -527,6 +527,56 @@ TEST(Simulation, BestViewGivesUpOnLosersTheSameWayOnAnyThreadCount) {
   }
 }
 
+TEST(Simulation, BestViewHintChangesOnlyTheRaysCast) {
+  // A hint (a nearby pose and what it measures) reorders the rays of views that may lose: the
+  // answer, the winner's column and the thread invariance stay; a true hint (the perturbed pose
+  // itself, simulated) makes the losers give up on fewer rays than no hint; a false one (nothing
+  // measured: every point that passes its cheap tests counted hidden) still answers the same.
+  const TriangleMesh cup = shapes::cup(0.05, 0.06, 0.003, 32);
+  const SurfacePoints pts = sample(cup, 2e-3);
+  const auto caster = make_embree_caster(cup);
+  const SimulationScene scene(pts, *caster);
+  const ScannerModel g = ScannerModel::gocator3520();
+  const Vec3 d0 = Vec3(1, 0.3, 0.8).normalized();
+  const Pose reference = look(Vec3(0, 0, 0.03) + 0.33 * d0, -d0, Vec3(0, 0, 1));
+  std::vector<Pose> views;  // small moves of the reference, as the refinement makes
+  for (int k = 0; k < 15; ++k) {
+    const Vec3 shift(0.02 * std::cos(k * 0.8), 0.02 * std::sin(k * 0.8), 0.004 * (k % 3 - 1));
+    const Quat roll(Eigen::AngleAxisd((k % 5 - 2) * 10 * kDeg, Vec3::UnitZ()));
+    views.push_back(reference * Pose(shift, roll));
+  }
+  const SimulationResult full = simulate_views(scene, g, views, {});
+  const auto top = std::max_element(full.visible_counts.begin(), full.visible_counts.end());
+  const std::size_t arg = std::size_t(top - full.visible_counts.begin());
+  const SimulationResult ref = simulate_views(scene, g, std::span<const Pose>(&reference, 1), {});
+  const std::vector<std::uint32_t> measured(ref.visibility.column(0).begin(),
+                                            ref.visibility.column(0).end());
+  const BestViewHint truthful{reference, measured};
+  const BestViewHint empty{reference, {}};
+  const BestView plain = best_view(scene, g, views, {});
+  for (const BestViewHint* hint : {&truthful, &empty}) {
+    std::optional<BestView> first;
+    for (int threads : {1, 2, 3}) {
+      SimulationOptions o;
+      o.threads = threads;
+      const BestView b = best_view(scene, g, views, o, 0, hint);
+      ASSERT_EQ(b.index, std::optional<std::size_t>(arg));
+      EXPECT_EQ(b.visible, *top);
+      const auto col = full.visibility.column(arg);
+      EXPECT_TRUE(std::equal(b.column.begin(), b.column.end(), col.begin(), col.end()));
+      if (!first) {
+        first = b;
+      } else {
+        EXPECT_EQ(b.rays_cast, first->rays_cast) << threads << " threads";
+      }
+    }
+    if (hint == &truthful) EXPECT_LT(first->rays_cast, plain.rays_cast);
+  }
+  const std::vector<std::uint32_t> outside = {std::uint32_t(pts.size())};
+  const BestViewHint bad{reference, outside};
+  EXPECT_THROW((void)best_view(scene, g, views, {}, 0, &bad), Error);
+}
+
 TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
   // On a convex part a point that passes the cheap tests is seen (nothing else is in the way), so
   // the bounds are nearly exact: one batch of two views decides among 20, almost always.

@@ -67,16 +67,26 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
 struct BestView {
   std::optional<std::size_t> index;  ///< the winning view; empty when none exceeds must_exceed
   std::size_t visible = 0;           ///< its measured points (0 when none)
+  std::vector<std::uint32_t> column;  ///< the winner's measured points (ascending; empty if none)
   std::size_t views_cast = 0;        ///< views simulated with rays (the others were bounded away)
   std::size_t rays_cast = 0;
 };
 
+/// Optional knowledge of a pose near the candidates (e.g. the one they perturb): its measured
+/// points among the simulated ones. A point that passes that pose's cheap tests but is not
+/// measured by it was hidden from it, and is likely hidden from a nearby pose too.
+struct BestViewHint {
+  Pose reference;
+  std::span<const std::uint32_t> measured;  ///< original indices, any order
+};
+
 /// The view that measures the most points, exactly as simulate_views would count them (the lowest
 /// index among ties), among those that measure more than `must_exceed`. Casts rays only for views
-/// whose cheap-test bound (frustum, incidence, resolution) can still win. Same errors as
-/// simulate_views.
+/// whose cheap-test bound (frustum, incidence, resolution) can still win. With a hint, a view that
+/// may lose casts the rays to the points hidden from the reference first, so that it gives up
+/// sooner: only the rays cast change, never the answer. Same errors as simulate_views.
 BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
                    std::span<const Pose> views, const SimulationOptions& options,
-                   std::size_t must_exceed = 0);
+                   std::size_t must_exceed = 0, const BestViewHint* hint = nullptr);
 
 }  // namespace sightline
