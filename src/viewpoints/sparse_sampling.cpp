@@ -181,6 +181,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     Pose pose;
     std::size_t gain = 0;
     std::vector<std::uint32_t> measured;  // the pose's measured points among the masked ones
+    SightCache projector;                 // its projector's rays (kept while the origin stays)
     RefinementOptions scale;
     std::vector<Pose> moves;
     int rounds = 0, shrinks = 0;
@@ -203,7 +204,8 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     ++c.rounds;
     const auto perturbed = refinement_perturbations(c.pose, scanner, c.scale);
     // The points hidden from the current pose are cast first by the perturbations that may lose.
-    const BestViewHint hint{c.pose, c.measured};
+    // Rolls keep the projector's origin: their projector rays are read from the climb's cache.
+    const BestViewHint hint{c.pose, c.measured, &c.projector};
     BestView best = best_view(scene, scanner, perturbed, masked, c.gain, &hint);
     st.views_simulated += best.views_cast;
     st.views_bounded += perturbed.size() - best.views_cast;

@@ -271,6 +271,17 @@ struct ViewStats {
   std::size_t rays = 0;
 };
 
+/// What a bounded simulation (need > 0) may use to cast fewer rays; it never changes a result.
+struct SightHints {
+  /// Per original point: its rays go first (likely hidden, so a loser gives up sooner).
+  const std::vector<std::uint8_t>* likely_hidden = nullptr;
+  /// Per original point, the projector's line of sight from this view's projector origin when
+  /// already known: 0 unknown, 1 clear, 2 hidden (SightCache::state).
+  const std::vector<std::uint8_t>* projector_known = nullptr;
+  /// Receives the projector rays cast: (original index, hidden).
+  std::vector<std::pair<std::uint32_t, std::uint8_t>>* learned = nullptr;
+};
+
 class ViewSimulator {
  public:
   ViewSimulator(const SimulationScene::Impl& scene, const ScannerModel& scanner,
@@ -306,12 +317,11 @@ class ViewSimulator {
     return buf.alive.size();
   }
 
-  /// run() for a view whose cheap tests bound() already left in buf.alive and buf.pass.
-  /// likely_hidden (optional, per original index, need > 0 only): those points' rays go first.
+  /// run() for a view whose cheap tests bound() already left in buf.alive and buf.pass; the
+  /// hints apply when need > 0.
   bool run_survivors(const Pose& view, Buffers& buf, std::vector<std::uint32_t>& column,
-                     ViewStats& stats, std::size_t need,
-                     const std::vector<std::uint8_t>* likely_hidden = nullptr) const {
-    return line_of_sight(prepare(view), buf, stats, column, need, likely_hidden);
+                     ViewStats& stats, std::size_t need, const SightHints& hints = {}) const {
+    return line_of_sight(prepare(view), buf, stats, column, need, hints);
   }
 
   /// Simulates `view` into `column`. need > 0: gives up (returns false, column unspecified) as
@@ -413,7 +423,8 @@ class ViewSimulator {
   /// still be measured (`possible` counts the alive points not yet ruled out by a ray).
   bool line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
                      std::vector<std::uint32_t>& column, std::size_t need,
-                     const std::vector<std::uint8_t>* likely_hidden = nullptr) const {
+                     const SightHints& hints = {}) const {
+    const std::vector<std::uint8_t>* likely_hidden = need > 0 ? hints.likely_hidden : nullptr;
     const std::size_t nc = scanner_.cameras.size();
     const bool any = scanner_.fusion == CameraFusion::kAny;
     const std::optional<PreparedDevice>& proj = d.proj;
@@ -422,9 +433,12 @@ class ViewSimulator {
     if (possible < need) return false;
     // Casts buf.batch from `origin`; after each chunk, `ruled_out(b)` says whether the hidden
     // batch entry b rules its point out. False when the bound fell below `need`.
+    std::size_t cast_upto = 0;  // entries of buf.batch cast by the last cast_bounded
     const auto cast_bounded = [&](const Vec3& origin, auto&& ruled_out) {
+      cast_upto = 0;
       if (need == 0) {
         cast(origin, buf, stats);
+        cast_upto = buf.batch.size();
         return true;
       }
       if (likely_hidden != nullptr) {
@@ -448,6 +462,7 @@ class ViewSimulator {
         const std::size_t hi =
             std::min(buf.batch.size(), lo + std::max(kChunk, possible - need + 1));
         cast_range(origin, buf, stats, lo, hi);
+        cast_upto = hi;
         for (std::size_t b = lo; b < hi; ++b) possible -= buf.hidden[b] && ruled_out(b) ? 1 : 0;
         if (possible < need) return false;
         lo = hi;
@@ -456,10 +471,30 @@ class ViewSimulator {
     };
     // Line of sight of the projector for every survivor; drop the hidden ones.
     if (proj && !buf.alive.empty()) {
-      buf.batch.resize(buf.alive.size());
-      std::iota(buf.batch.begin(), buf.batch.end(), 0u);
-      if (!cast_bounded(proj->origin(), [](std::size_t) { return true; })) return false;
       buf.gone.assign(buf.alive.size(), 0);
+      const std::vector<std::uint8_t>* known = need > 0 ? hints.projector_known : nullptr;
+      if (known == nullptr) {
+        buf.batch.resize(buf.alive.size());
+        std::iota(buf.batch.begin(), buf.batch.end(), 0u);
+      } else {  // rays already cast from this origin decide at once; the others are cast
+        buf.batch.clear();
+        for (std::uint32_t k = 0; k < buf.alive.size(); ++k) {
+          const std::uint8_t s = (*known)[scene_.original[buf.alive[k]]];
+          if (s == 0) {
+            buf.batch.push_back(k);
+          } else if (s == 2) {
+            buf.gone[k] = 1;
+            --possible;
+          }
+        }
+        if (possible < need) return false;
+      }
+      const bool complete = cast_bounded(proj->origin(), [](std::size_t) { return true; });
+      if (hints.learned != nullptr && need > 0) {
+        for (std::size_t b = 0; b < cast_upto; ++b)
+          hints.learned->emplace_back(scene_.original[buf.alive[buf.batch[b]]], buf.hidden[b]);
+      }
+      if (!complete) return false;
       for (std::size_t b = 0; b < buf.batch.size(); ++b) buf.gone[buf.batch[b]] = buf.hidden[b];
       std::size_t w = 0;
       for (std::size_t k = 0; k < buf.alive.size(); ++k) {
@@ -687,6 +722,19 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
     }
   }
   const std::vector<std::uint8_t>* first = hint != nullptr ? &likely_hidden : nullptr;
+  // The projector's line of sight from the reference's projector origin, shared by the views
+  // whose projector is there (bit for bit: the same rays give the same answers).
+  SightCache* cache = hint != nullptr && scanner.projector ? hint->projector : nullptr;
+  std::vector<std::uint8_t> at_cache(views.size(), 0);
+  if (cache != nullptr && !order.empty()) {
+    const Vec3 origin = sim.prepare(hint->reference).proj->origin();
+    if (!(cache->origin == origin) || cache->state.size() != impl.positions.size()) {
+      cache->origin = origin;
+      cache->state.assign(impl.positions.size(), 0);
+    }
+    for (const std::uint32_t r : hint->measured) cache->state[r] = 1;
+    for (const std::size_t j : order) at_cache[j] = sim.prepare(views[j]).proj->origin() == origin;
+  }
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return bound[a] != bound[b] ? bound[a] > bound[b] : a < b;
   });
@@ -700,6 +748,7 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   std::vector<std::uint32_t> column[kBatch];
   ViewStats stats[kBatch];
   bool complete[kBatch] = {};
+  std::vector<std::pair<std::uint32_t, std::uint8_t>> learned[kBatch];  // projector rays cast
   for (std::size_t k = 0; k < order.size() && can_win(order[k]);) {
     std::size_t batch[kBatch], need[kBatch];
     std::size_t n = 0;
@@ -716,11 +765,22 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
             Survivors& sv = survivors[batch[i]];
             buf.alive.swap(sv.alive);
             buf.pass.swap(sv.pass);
-            complete[i] =
-                sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], first);
+            SightHints hints;
+            hints.likely_hidden = first;
+            if (at_cache[batch[i]]) {
+              hints.projector_known = &cache->state;
+              learned[i].clear();
+              hints.learned = &learned[i];
+            }
+            complete[i] = sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], hints);
           }
         },
         1);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (at_cache[batch[i]]) {
+        for (const auto& [r, hidden] : learned[i]) cache->state[r] = hidden ? 2 : 1;
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       ++best.views_cast;
       best.rays_cast += stats[i].rays;

@@ -575,6 +575,42 @@ TEST(Simulation, BestViewHintChangesOnlyTheRaysCast) {
   const std::vector<std::uint32_t> outside = {std::uint32_t(pts.size())};
   const BestViewHint bad{reference, outside};
   EXPECT_THROW((void)best_view(scene, g, views, {}, 0, &bad), Error);
+
+  // Rolls about the optical axis keep the projector (at the scanner origin) where it was: with a
+  // cache their projector rays are cast once. Same answers, fewer rays, on any thread count; a
+  // second call reuses the cache (fewer rays still), and a reference elsewhere resets it.
+  std::vector<Pose> rolls;
+  for (int k = 0; k < 12; ++k) {
+    rolls.push_back(reference * Pose(Vec3::Zero(), Quat(Eigen::AngleAxisd(
+                                                       (k - 6) * 12.5 * kDeg, Vec3::UnitZ()))));
+  }
+  const SimulationResult roll_full = simulate_views(scene, g, rolls, {});
+  const auto roll_top = std::max_element(roll_full.visible_counts.begin(), roll_full.visible_counts.end());
+  const BestViewHint no_cache{reference, measured};
+  const std::size_t uncached = best_view(scene, g, rolls, {}, 0, &no_cache).rays_cast;
+  std::optional<std::size_t> cached_rays;
+  for (int threads : {1, 2, 3}) {
+    SightCache cache;
+    const BestViewHint with_cache{reference, measured, &cache};
+    SimulationOptions o;
+    o.threads = threads;
+    const BestView b = best_view(scene, g, rolls, o, 0, &with_cache);
+    EXPECT_EQ(b.index, std::optional<std::size_t>(roll_top - roll_full.visible_counts.begin()));
+    EXPECT_EQ(b.visible, *roll_top);
+    const auto col = roll_full.visibility.column(*b.index);
+    EXPECT_TRUE(std::equal(b.column.begin(), b.column.end(), col.begin(), col.end()));
+    EXPECT_LT(b.rays_cast, uncached);
+    if (cached_rays) EXPECT_EQ(b.rays_cast, *cached_rays) << threads << " threads";
+    cached_rays = b.rays_cast;
+    EXPECT_EQ(cache.state.size(), pts.size());
+    const BestView again = best_view(scene, g, rolls, o, 0, &with_cache);
+    EXPECT_EQ(again.index, b.index);
+    EXPECT_EQ(again.visible, b.visible);
+    EXPECT_LT(again.rays_cast, b.rays_cast);
+    const BestViewHint elsewhere{views[3], {}, &cache};
+    (void)best_view(scene, g, views, o, 0, &elsewhere);
+    EXPECT_TRUE(cache.origin.isApprox(views[3].position));
+  }
 }
 
 TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {

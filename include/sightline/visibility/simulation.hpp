@@ -1,6 +1,7 @@
 // Dense simulation (SPEC 5, 6): which surface points each scanner pose measures.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -72,12 +73,25 @@ struct BestView {
   std::size_t rays_cast = 0;
 };
 
+/// The projector's line of sight from one origin, kept across best_view calls of one scene: the
+/// refinement's rolls about the optical axis leave a projector on that axis where it was, so its
+/// rays to the same points need not be cast again.
+struct SightCache {
+  Vec3 origin = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::uint8_t> state;  ///< per point (original index): 0 unknown, 1 clear, 2 hidden
+};
+
 /// Optional knowledge of a pose near the candidates (e.g. the one they perturb): its measured
 /// points among the simulated ones. A point that passes that pose's cheap tests but is not
 /// measured by it was hidden from it, and is likely hidden from a nearby pose too.
 struct BestViewHint {
   Pose reference;
-  std::span<const std::uint32_t> measured;  ///< original indices, any order
+  /// Original indices, any order. With `projector`, exactly what simulate_views measures from
+  /// `reference` among the simulated points (they are then known clear from its projector).
+  std::span<const std::uint32_t> measured;
+  /// Optional: reset to the reference's projector origin when it differs, read by every view
+  /// whose projector is at that origin, and filled with the rays they cast.
+  SightCache* projector = nullptr;
 };
 
 /// The view that measures the most points, exactly as simulate_views would count them (the lowest
