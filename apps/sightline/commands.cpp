@@ -275,6 +275,7 @@ PlanSettings plan_settings(const CommonOptions& common, const PlanCommandOptions
   s.race_rounds = p.race_rounds;
   s.climb_rounds = p.climb_rounds;
   s.refine_sample = p.refine_sample;
+  s.refine_sample_cap = p.refine_sample_cap;
   s.depth_shift = flag_value("--depth-shift", p.depth_shift, parse_length_mm);
   s.refine_shift = flag_value("--refine-shift", p.refine_shift, parse_length_mm);
   s.refine_tilt = flag_value("--refine-tilt", p.refine_tilt, parse_angle);

@@ -272,6 +272,7 @@ def plan(
     race_rounds: int = _PLAN["race_rounds"],
     climb: int = _PLAN["climb"],
     refine_sample: float = _PLAN["refine_sample"],
+    refine_sample_cap: int = _PLAN["refine_sample_cap"],
     depth_shift: Quantity = _PLAN["depth_shift"],
     refine_shift: Quantity = _PLAN["refine_shift"],
     refine_tilt: Quantity = _PLAN["refine_tilt"],
@@ -306,8 +307,8 @@ def plan(
             before any work, as the command line does; nothing is written when interrupted).
         kappa: --kappa (0 = 0.25, or 0.2 with a cell). min_cov: --min-cov (0 = 15, or 35).
         delta_d, delta_beta: --delta-d, --delta-beta (0 = eq. 3, min FOV / 4).
-        refine, refine_starts, race_rounds, climb, refine_sample: the greedy refinement
-            (refine=0: the paper's method).
+        refine, refine_starts, race_rounds, climb, refine_sample, refine_sample_cap: the greedy
+            refinement (refine=0: the paper's method).
         depth_shift, refine_shift, refine_tilt: refinement steps.
         eval_views: --eval-views, the length of the coverage curve.
         scp_rounds, bound_nodes, scp_time: the set cover's stop rules and safety cap.
@@ -332,6 +333,7 @@ def plan(
         "race_rounds": _integer("--race-rounds", race_rounds),
         "climb": _integer("--climb", climb),
         "refine_sample": _number("--refine-sample", refine_sample),
+        "refine_sample_cap": _integer("--refine-sample-cap", refine_sample_cap),
         "depth_shift": _length("--depth-shift", depth_shift),
         "refine_shift": _length("--refine-shift", refine_shift),
         "refine_tilt": _angle("--refine-tilt", refine_tilt),

@@ -251,6 +251,7 @@ def plan(
     race_rounds: int = 2,
     climb: int = 30,
     refine_sample: float = 0.25,
+    refine_sample_cap: int = 0,
     depth_shift: Quantity = 0.06,
     refine_shift: Quantity = 0.08,
     refine_tilt: Quantity = 0.2617993877991494,

@@ -249,6 +249,7 @@ PlanSettings plan_settings(const py::dict& d) {
   s.race_rounds = d["race_rounds"].cast<int>();
   s.climb_rounds = d["climb"].cast<int>();
   s.refine_sample = d["refine_sample"].cast<double>();
+  s.refine_sample_cap = count(d, "refine_sample_cap", "--refine-sample-cap");
   s.depth_shift = d["depth_shift"].cast<double>();
   s.refine_shift = d["refine_shift"].cast<double>();
   s.refine_tilt = d["refine_tilt"].cast<double>();
@@ -293,6 +294,7 @@ py::dict plan_defaults() {
   d["race_rounds"] = s.race_rounds;
   d["climb"] = s.climb_rounds;
   d["refine_sample"] = s.refine_sample;
+  d["refine_sample_cap"] = s.refine_sample_cap;
   d["depth_shift"] = s.depth_shift;
   d["refine_shift"] = s.refine_shift;
   d["refine_tilt"] = s.refine_tilt;

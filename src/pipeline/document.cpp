@@ -85,6 +85,7 @@ json views_json(const PartPlan& plan) {
                        {"refine_starts", o.refinement.starts},
                        {"race_rounds", o.refinement.race_rounds},
                        {"refine_sample", o.refinement.sample_fraction},
+                       {"refine_sample_cap", o.refinement.max_scored},
                        {"evaluation_views", o.evaluation_views}};
   json vps = json::array();
   const VisibilityMatrix& a = vp.candidates.visibility;
@@ -122,6 +123,7 @@ json views_json(const PartPlan& plan) {
     stats["refinement"] = {{"steps", r.steps},
                            {"views_simulated", r.views_simulated},
                            {"views_bounded", r.views_bounded},
+                           {"scored_points", r.scored},
                            {"improved", r.improved}};
   } else {
     stats["baseline"] = {{"requested_views", vp.baseline_requested},

@@ -96,6 +96,7 @@ ViewPlannerOptions planner_options(const PlanSettings& s, const CancelToken* can
   o.refinement.starts = s.refine_starts;
   o.refinement.race_rounds = s.race_rounds;
   o.refinement.sample_fraction = s.refine_sample;
+  o.refinement.max_scored = s.refine_sample_cap;
   o.refinement.depth_shift = s.depth_shift;
   o.refinement.shift = s.refine_shift;
   o.refinement.tilt_deg = rad2deg(s.refine_tilt);

@@ -156,11 +156,14 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   RefinementStats st;
   const std::size_t m = candidates.visibility.num_points();
   std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1), scored(m, 1);
-  if (options.sample_fraction < 1) {
-    const auto threshold =
-        static_cast<std::uint64_t>(options.sample_fraction * 18446744073709551615.0);
+  double fraction = options.sample_fraction;
+  if (options.max_scored > 0 && double(m) * fraction > double(options.max_scored))
+    fraction = double(options.max_scored) / double(m);
+  if (fraction < 1) {
+    const auto threshold = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
     for (std::size_t i = 0; i < m; ++i) scored[i] = derive_seed(options.seed, i) <= threshold;
   }
+  for (std::size_t i = 0; i < m; ++i) st.scored += scored[i];
   SimulationOptions sim_options;
   sim_options.spec = spec;
   sim_options.threads = options.threads;

@@ -102,6 +102,33 @@ TEST(Refinement, NeverLowersTheBestSingleViewAndOnlyAddsColumns) {
 namespace sightline {
 namespace {
 
+TEST(Refinement, SampleCapScoresAtMostThatManyPoints) {
+  // The scored points are a seeded random sample: sample_fraction of them, or max_scored when
+  // that is fewer (binomial counts: within 5 standard deviations).
+  const test_data::Part tp =
+      test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);
+  const SimulationScene scene(tp.points, *tp.caster);
+  const ScannerModel scanner = ScannerModel::gocator3520();
+  const SparseSamplingResult r =
+      sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, SparseSamplingOptions{});
+  const double m = double(tp.points.size());
+  ASSERT_GT(m, 2000);
+  auto scored = [&](std::size_t cap) {
+    ViewCandidates c = r.candidates;
+    RefinementOptions ro;
+    ro.steps = 1;
+    ro.max_scored = cap;
+    return double(refine_greedy(scene, scanner, MeasurementSpec{}, c, ro).scored);
+  };
+  const auto near = [](double got, double n, double p) {
+    return std::abs(got - n * p) <= 5 * std::sqrt(n * p * (1 - p));
+  };
+  EXPECT_TRUE(near(scored(0), m, 0.25)) << scored(0);
+  EXPECT_TRUE(near(scored(std::size_t(m)), m, 0.25));  // above 0.25 m: no effect
+  const std::size_t cap = std::size_t(m / 10);
+  EXPECT_TRUE(near(scored(cap), m, double(cap) / m)) << scored(cap) << " of cap " << cap;
+}
+
 TEST(Refinement, RaceOfZeroRoundsIsOneClimbAndAFullRaceKeepsTheBestClimb) {
   const test_data::Part tp =
       test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);

@@ -33,6 +33,8 @@ struct PlanSettings {
   int climb_rounds = RefinementOptions{}.climb_rounds;  ///< --climb
   /// --refine-sample: fraction of the uncovered points a perturbation is scored on, in (0, 1]
   double refine_sample = RefinementOptions{}.sample_fraction;
+  /// --refine-sample-cap: at most this many points scored (0 = no cap)
+  std::size_t refine_sample_cap = RefinementOptions{}.max_scored;
   double depth_shift = 0.06;                            ///< --depth-shift, m
   double refine_shift = 0.08;                           ///< --refine-shift, m
   double refine_tilt = 0.2617993877991494;              ///< --refine-tilt, rad (15 deg)

@@ -65,6 +65,11 @@ struct RefinementOptions {
   /// Perturbations are scored on this seeded random fraction of the uncovered points (the
   /// poses moved to are then simulated on all points); 1 = score on all uncovered points.
   double sample_fraction = 0.25;
+  /// At most this many points are scored (0 = no cap, the default): on a part of more than
+  /// max_scored / sample_fraction points the fraction becomes max_scored / points, so that a
+  /// perturbation's cost stops growing with the part's area. A speed for coverage trade on large
+  /// parts: each view then sees fewer scored points (docs/performance.md: the 800 mm dragon).
+  std::size_t max_scored = 0;
   /// Climbs per step start from the `starts` best columns by new coverage and race: each climbs
   /// `race_rounds` rounds, then the one with the largest gain (ties: the better start) climbs on
   /// alone. Only its poses become candidates. starts = 1: one climb from the best column.
@@ -81,6 +86,7 @@ struct RefinementStats {
   std::size_t views_simulated = 0;
   std::size_t improved = 0;       ///< steps where a perturbation beat the original pose
   std::size_t views_bounded = 0;  ///< perturbations never cast: their cheap-test bound lost
+  std::size_t scored = 0;         ///< points perturbations are scored on (when uncovered)
   std::size_t rays_cast = 0;
   double seconds = 0;
 };
