@@ -52,7 +52,7 @@ struct PlanCommandOptions {
   int refine_starts = RefinementOptions{}.starts;       ///< climbs raced per refined view
   int race_rounds = RefinementOptions{}.race_rounds;    ///< rounds of the race before one climbs on
   int climb_rounds = RefinementOptions{}.climb_rounds;  ///< safety bound on rounds per climb
-  double refine_sample = RefinementOptions{}.sample_fraction;  ///< uncovered points scored
+  double refine_sample = RefinementOptions{}.sample_fraction;      ///< uncovered points scored
   std::size_t refine_sample_cap = RefinementOptions{}.max_scored;  ///< at most this many
   std::string depth_shift = "60mm";   ///< refinement shifts along the optical axis
   std::string refine_shift = "80mm";  ///< refinement shifts along the image axes

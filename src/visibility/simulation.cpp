@@ -260,10 +260,10 @@ struct Buffers {
   std::vector<std::uint32_t> pending;  // positions in `alive` not yet decided
   std::vector<Vec3> targets;
   std::vector<std::uint8_t> hidden;
-  std::vector<std::uint8_t> seen;   // per alive: a camera saw it (fusion any)
-  std::vector<std::uint8_t> gone;   // per alive: hidden from the projector
+  std::vector<std::uint8_t> seen;    // per alive: a camera saw it (fusion any)
+  std::vector<std::uint8_t> gone;    // per alive: hidden from the projector
   std::vector<std::uint32_t> later;  // batch entries cast after the likely hidden ones
-  std::vector<std::uint64_t> bits;  // one bit per point (original order), all zero at rest
+  std::vector<std::uint64_t> bits;   // one bit per point (original order), all zero at rest
 };
 
 struct ViewStats {
@@ -717,7 +717,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
     likely_hidden.assign(impl.positions.size(), 0);
     for (const std::uint32_t i : buf.alive) likely_hidden[impl.original[i]] = 1;
     for (const std::uint32_t r : hint->measured) {
-      if (r >= likely_hidden.size()) throw Error("best view: a hint's measured point is out of range");
+      if (r >= likely_hidden.size())
+        throw Error("best view: a hint's measured point is out of range");
       likely_hidden[r] = 0;
     }
   }
@@ -772,7 +773,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
               learned[i].clear();
               hints.learned = &learned[i];
             }
-            complete[i] = sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], hints);
+            complete[i] =
+                sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], hints);
           }
         },
         1);

@@ -581,11 +581,12 @@ TEST(Simulation, BestViewHintChangesOnlyTheRaysCast) {
   // second call reuses the cache (fewer rays still), and a reference elsewhere resets it.
   std::vector<Pose> rolls;
   for (int k = 0; k < 12; ++k) {
-    rolls.push_back(reference * Pose(Vec3::Zero(), Quat(Eigen::AngleAxisd(
-                                                       (k - 6) * 12.5 * kDeg, Vec3::UnitZ()))));
+    rolls.push_back(reference * Pose(Vec3::Zero(), Quat(Eigen::AngleAxisd((k - 6) * 12.5 * kDeg,
+                                                                          Vec3::UnitZ()))));
   }
   const SimulationResult roll_full = simulate_views(scene, g, rolls, {});
-  const auto roll_top = std::max_element(roll_full.visible_counts.begin(), roll_full.visible_counts.end());
+  const auto roll_top =
+      std::max_element(roll_full.visible_counts.begin(), roll_full.visible_counts.end());
   const BestViewHint no_cache{reference, measured};
   const std::size_t uncached = best_view(scene, g, rolls, {}, 0, &no_cache).rays_cast;
   std::optional<std::size_t> cached_rays;

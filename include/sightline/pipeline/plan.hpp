@@ -35,10 +35,10 @@ struct PlanSettings {
   double refine_sample = RefinementOptions{}.sample_fraction;
   /// --refine-sample-cap: at most this many points scored (0 = no cap)
   std::size_t refine_sample_cap = RefinementOptions{}.max_scored;
-  double depth_shift = 0.06;                            ///< --depth-shift, m
-  double refine_shift = 0.08;                           ///< --refine-shift, m
-  double refine_tilt = 0.2617993877991494;              ///< --refine-tilt, rad (15 deg)
-  int evaluation_views = 20;                            ///< --eval-views
+  double depth_shift = 0.06;                ///< --depth-shift, m
+  double refine_shift = 0.08;               ///< --refine-shift, m
+  double refine_tilt = 0.2617993877991494;  ///< --refine-tilt, rad (15 deg)
+  int evaluation_views = 20;                ///< --eval-views
   double coverage = 0.9;  ///< --coverage, eta_vis; 0 = no selection (evaluation only, no cell)
   /// --require-coverage: a --coverage no pose (or no reachable pose) attains is an error ("no
   /// plan"); by default the plan covers the best achievable coverage, warns, and records

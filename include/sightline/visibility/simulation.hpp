@@ -66,10 +66,10 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
                                 std::span<const Pose> views, const SimulationOptions& options);
 
 struct BestView {
-  std::optional<std::size_t> index;  ///< the winning view; empty when none exceeds must_exceed
-  std::size_t visible = 0;           ///< its measured points (0 when none)
+  std::optional<std::size_t> index;   ///< the winning view; empty when none exceeds must_exceed
+  std::size_t visible = 0;            ///< its measured points (0 when none)
   std::vector<std::uint32_t> column;  ///< the winner's measured points (ascending; empty if none)
-  std::size_t views_cast = 0;        ///< views simulated with rays (the others were bounded away)
+  std::size_t views_cast = 0;         ///< views simulated with rays (the others were bounded away)
   std::size_t rays_cast = 0;
 };
 
