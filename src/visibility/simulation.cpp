@@ -35,6 +35,7 @@ struct SimulationScene::Impl {
   // occ_start[t+1]) and its points lie in the tight box [box_lo[t], box_hi[t]].
   std::vector<std::uint32_t> occ_start;
   std::vector<std::uint32_t> occ_all;  // 0, 1, ... (every non-empty cell)
+  std::vector<std::size_t> occ_key;    // grid key of each non-empty cell (ascending)
   std::vector<Vec3> box_lo, box_hi;
 
   [[nodiscard]] int coord(double v, int axis) const {
@@ -91,6 +92,7 @@ struct SimulationScene::Impl {
         hi = hi.cwiseMax(positions[i]);
       }
       occ_all.push_back(static_cast<std::uint32_t>(box_lo.size()));
+      occ_key.push_back(k);
       box_lo.push_back(lo);
       box_hi.push_back(hi);
       occ_start.push_back(cell_start[k + 1]);
@@ -151,15 +153,38 @@ struct SimulationScene::Impl {
     if (positions.empty() || !(radius >= 0.0)) return;
     const double r2 = radius * radius;
     const double r2_out = r2 * (1 + 1e-12), r2_in = r2 * (1 - 1e-12);
-    for (std::size_t u = 0; u < table.cells.size(); ++u) {
+    const auto consider = [&](std::size_t u) {
       const std::uint32_t t = table.cells[u];
       // Nearest and farthest squared distance from c to the cell's tight box.
       const Vec3 below = box_lo[t] - c, above = c - box_hi[t];
       const Vec3 near = below.cwiseMax(above).cwiseMax(0.0);
       const Vec3 far = below.cwiseAbs().cwiseMax(above.cwiseAbs());
-      if (near.squaredNorm() > r2_out) continue;
+      if (near.squaredNorm() > r2_out) return;
       visit(t, table.start[u], table.start[u + 1], far.squaredNorm() < r2_in);
+    };
+    // A small sphere on the scene's own table: only the grid rows its box spans (one cell wider
+    // on every side, so that rounding cannot leave out a cell), each found by binary search in
+    // the keys; the same cells in the same (ascending) order as the whole list, which a large
+    // sphere (a view's frustum) walks instead.
+    if (table.items.empty() && table.cells.size() == occ_key.size() && c.allFinite()) {
+      std::array<int, 3> lo{}, hi{};
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(coord(c[a] - radius, a) - 1, 0);
+        hi[a] = std::min(coord(c[a] + radius, a) + 1, dims[a] - 1);
+      }
+      const std::size_t rows = std::size_t(hi[1] - lo[1] + 1) * std::size_t(hi[2] - lo[2] + 1);
+      if (rows * 24 < occ_key.size()) {
+        for (int z = lo[2]; z <= hi[2]; ++z) {
+          for (int y = lo[1]; y <= hi[1]; ++y) {
+            const std::size_t last = key(hi[0], y, z);
+            auto it = std::lower_bound(occ_key.begin(), occ_key.end(), key(lo[0], y, z));
+            for (; it != occ_key.end() && *it <= last; ++it) consider(std::size_t(it - occ_key.begin()));
+          }
+        }
+        return;
+      }
     }
+    for (std::size_t u = 0; u < table.cells.size(); ++u) consider(u);
   }
 };
 

@@ -35,7 +35,8 @@ SurfacePoints two_points() {
 }  // namespace
 
 TEST(SparseVisibility, DefaultSpacingsMatchEquationThree) {
-  const Frustum& f = ScannerModel::gocator3520().reference_frustum();
+  const ScannerModel scanner = ScannerModel::gocator3520();  // kept: the frustum is its member
+  const Frustum& f = scanner.reference_frustum();
   // (1/3)((0.43 + 0.28)/2 (tan 30 + tan 40) + 0.15) = 0.2178 m (SPEC 7.2: about 218 mm).
   const double expected =
       ((0.43 + 0.28) / 2 * (std::tan(30 * kPi / 180) + std::tan(40 * kPi / 180)) + 0.15) / 3;

@@ -658,6 +658,42 @@ TEST(SimulationScene, PointsInSphereMatchesBruteForce) {
   }
 }
 
+TEST(SimulationScene, SmallSpheresAtEveryPointMatchBruteForce) {
+  // The scan check's pattern: a small sphere around many points (a few grid rows, searched by
+  // key, not the whole cell list). Radii include the exact distance to a neighbour (a point on
+  // the sphere is inside: distances compare squared, as documented) and spheres partly or wholly
+  // outside the grid.
+  const TriangleMesh cup = shapes::cup(0.05, 0.06, 0.003, 32);
+  const SurfacePoints pts = sample(cup, 1.5e-3);
+  ASSERT_GT(pts.size(), 8000u);
+  const auto caster = make_brute_force_caster(cup);
+  const SimulationScene scene(pts, *caster);
+  std::vector<std::uint32_t> got;
+  std::size_t nonempty = 0;
+  for (std::size_t q = 0; q < pts.size(); q += 37) {
+    const Vec3& c = pts.positions[q];
+    const Vec3& other = pts.positions[(q * 7 + 3) % pts.size()];
+    for (const double radius : {0.0, 1e-3, 2.5e-3, 7e-3, (other - c).norm()}) {
+      scene.points_in_sphere(c, radius, got);
+      std::vector<std::uint32_t> want;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if ((pts.positions[i] - c).squaredNorm() <= radius * radius) want.push_back(static_cast<std::uint32_t>(i));
+      }
+      ASSERT_EQ(got, want) << "point " << q << " radius " << radius;
+      nonempty += want.empty() ? 0 : 1;
+    }
+  }
+  EXPECT_GT(nonempty, 500u);
+  for (const Vec3& c : {Vec3(0.2, 0.2, 0.2), Vec3(-0.051, 0, 0.03), Vec3(0, 0, 0.0605)}) {
+    scene.points_in_sphere(c, 4e-3, got);
+    std::vector<std::uint32_t> want;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if ((pts.positions[i] - c).squaredNorm() <= 4e-3 * 4e-3) want.push_back(static_cast<std::uint32_t>(i));
+    }
+    EXPECT_EQ(got, want) << c.transpose();
+  }
+}
+
 TEST(Simulation, RejectsInvalidInput) {
   const TriangleMesh plane = shapes::plane(0.1, 1, 0.0);
   const SurfacePoints pts = sample(plane, 5e-3);
