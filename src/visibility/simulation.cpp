@@ -178,7 +178,8 @@ struct SimulationScene::Impl {
           for (int y = lo[1]; y <= hi[1]; ++y) {
             const std::size_t last = key(hi[0], y, z);
             auto it = std::lower_bound(occ_key.begin(), occ_key.end(), key(lo[0], y, z));
-            for (; it != occ_key.end() && *it <= last; ++it) consider(std::size_t(it - occ_key.begin()));
+            for (; it != occ_key.end() && *it <= last; ++it)
+              consider(std::size_t(it - occ_key.begin()));
           }
         }
         return;

@@ -677,7 +677,8 @@ TEST(SimulationScene, SmallSpheresAtEveryPointMatchBruteForce) {
       scene.points_in_sphere(c, radius, got);
       std::vector<std::uint32_t> want;
       for (std::size_t i = 0; i < pts.size(); ++i) {
-        if ((pts.positions[i] - c).squaredNorm() <= radius * radius) want.push_back(static_cast<std::uint32_t>(i));
+        if ((pts.positions[i] - c).squaredNorm() <= radius * radius)
+          want.push_back(static_cast<std::uint32_t>(i));
       }
       ASSERT_EQ(got, want) << "point " << q << " radius " << radius;
       nonempty += want.empty() ? 0 : 1;
@@ -688,7 +689,8 @@ TEST(SimulationScene, SmallSpheresAtEveryPointMatchBruteForce) {
     scene.points_in_sphere(c, 4e-3, got);
     std::vector<std::uint32_t> want;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      if ((pts.positions[i] - c).squaredNorm() <= 4e-3 * 4e-3) want.push_back(static_cast<std::uint32_t>(i));
+      if ((pts.positions[i] - c).squaredNorm() <= 4e-3 * 4e-3)
+        want.push_back(static_cast<std::uint32_t>(i));
     }
     EXPECT_EQ(got, want) << c.transpose();
   }
