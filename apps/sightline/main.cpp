@@ -158,9 +158,11 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--refine-sample", plan.refine_sample,
                        "Fraction of the uncovered points each refinement perturbation is scored "
                        "on (the poses moved to are simulated on all points)");
-  plan_cmd->add_option("--refine-sample-cap", plan.refine_sample_cap,
-                       "At most this many points scored per perturbation on large parts, the "
-                       "fraction shrinking instead (0 = no cap); faster, slightly lower coverage");
+  plan_cmd
+      ->add_option("--refine-sample-cap", plan.refine_sample_cap,
+                   "At most this many points scored per perturbation on large parts, the "
+                   "fraction shrinking instead (0 = no cap); faster, slightly lower coverage")
+      ->check(kUnsigned);
   plan_cmd->add_option("--refine-shift", plan.refine_shift,
                        "Refinement shifts along the image axes");
   plan_cmd->add_option("--refine-tilt", plan.refine_tilt, "Refinement tilts about the image axes");
@@ -290,8 +292,10 @@ int main(int argc, char** argv) {
                         "Rounds of the race before the leader climbs on alone");
   bench_cmd->add_option("--refine-sample", bench.plan.refine_sample,
                         "Fraction of the uncovered points perturbations are scored on");
-  bench_cmd->add_option("--refine-sample-cap", bench.plan.refine_sample_cap,
-                        "At most this many points scored per perturbation (0 = no cap)");
+  bench_cmd
+      ->add_option("--refine-sample-cap", bench.plan.refine_sample_cap,
+                   "At most this many points scored per perturbation (0 = no cap)")
+      ->check(kUnsigned);
   bench_cmd->add_option("--kappa", bench.plan.kappa, "Sparse subset fraction");
   bench_cmd->add_option("--min-cov", bench.plan.min_cov, "Covers per sparse point");
   bench_cmd->add_option("--fit", bench.fit, "Longest side of every model (benchmark convention)");

@@ -166,7 +166,7 @@ struct SimulationScene::Impl {
     // on every side, so that rounding cannot leave out a cell), each found by binary search in
     // the keys; the same cells in the same (ascending) order as the whole list, which a large
     // sphere (a view's frustum) walks instead.
-    if (table.items.empty() && table.cells.size() == occ_key.size() && c.allFinite()) {
+    if (table.items.empty() && c.allFinite()) {
       std::array<int, 3> lo{}, hi{};
       for (int a = 0; a < 3; ++a) {
         lo[a] = std::max(coord(c[a] - radius, a) - 1, 0);

@@ -102,15 +102,20 @@ TEST(Refinement, NeverLowersTheBestSingleViewAndOnlyAddsColumns) {
 namespace sightline {
 namespace {
 
-TEST(Refinement, SampleCapScoresAtMostThatManyPoints) {
-  // The scored points are a seeded random sample: sample_fraction of them, or max_scored when
-  // that is fewer (binomial counts: within 5 standard deviations).
+// A box with a cavity at 3 mm and its sparse candidates, for the refinement's option tests.
+class CavityBoxRefinement : public ::testing::Test {
+ protected:
   const test_data::Part tp =
       test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);
-  const SimulationScene scene(tp.points, *tp.caster);
+  const SimulationScene scene{tp.points, *tp.caster};
   const ScannerModel scanner = ScannerModel::gocator3520();
   const SparseSamplingResult r =
       sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, SparseSamplingOptions{});
+};
+
+TEST_F(CavityBoxRefinement, SampleCapScoresAtMostThatManyPoints) {
+  // The scored points are a seeded random sample: sample_fraction of them, or max_scored when
+  // that is fewer (binomial counts: within 5 standard deviations).
   const double m = double(tp.points.size());
   ASSERT_GT(m, 2000);
   auto scored = [&](std::size_t cap) {
@@ -129,13 +134,7 @@ TEST(Refinement, SampleCapScoresAtMostThatManyPoints) {
   EXPECT_TRUE(near(scored(cap), m, double(cap) / m)) << scored(cap) << " of cap " << cap;
 }
 
-TEST(Refinement, RaceOfZeroRoundsIsOneClimbAndAFullRaceKeepsTheBestClimb) {
-  const test_data::Part tp =
-      test_data::make_part(shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07), 0.003);
-  const SimulationScene scene(tp.points, *tp.caster);
-  const ScannerModel scanner = ScannerModel::gocator3520();
-  const SparseSamplingResult r =
-      sparse_iterative_sampling(scene, scanner, MeasurementSpec{}, SparseSamplingOptions{});
+TEST_F(CavityBoxRefinement, RaceOfZeroRoundsIsOneClimbAndAFullRaceKeepsTheBestClimb) {
   auto refine = [&](int starts, int race_rounds) {
     ViewCandidates c = r.candidates;
     RefinementOptions ro;
