@@ -172,6 +172,10 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
   SimulationOptions masked = sim_options;
   masked.point_mask = uncovered;
+  std::vector<std::uint8_t> unmasked(m, 0);  // the complement of `uncovered`
+  SimulationOptions rest_options = sim_options;
+  rest_options.point_mask = unmasked;
+  std::vector<std::uint32_t> merged;
   auto new_coverage = [&](std::size_t column) {  // true gain: points of the column not covered
     std::size_t g = 0;
     for (std::uint32_t r : candidates.visibility.column(column)) g += covered[r] ? 0 : 1;
@@ -187,6 +191,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     SightCache projector;                 // its projector's rays (kept while the origin stays)
     RefinementOptions scale;
     std::vector<Pose> moves;
+    std::vector<std::vector<std::uint32_t>> move_measured;  // each move's `measured`
     int rounds = 0, shrinks = 0;
     [[nodiscard]] bool done(const RefinementOptions& o) const {
       return rounds > o.climb_rounds || shrinks > o.climb_shrinks;
@@ -203,13 +208,17 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     c.scale = options;
     return c;
   };
-  auto climb_round = [&](Climb& c) {
+  // One round of climb c. A perturbation must measure more than `must_exceed` (at least the
+  // climb's gain) to count: a race start's last round asks for more than the leader's gain,
+  // since a start that ends at or below it is dropped whatever it did.
+  auto climb_round = [&](Climb& c, std::size_t must_exceed) {
     ++c.rounds;
     const auto perturbed = refinement_perturbations(c.pose, scanner, c.scale);
     // The points hidden from the current pose are cast first by the perturbations that may lose.
     // Rolls keep the projector's origin: their projector rays are read from the climb's cache.
     const BestViewHint hint{c.pose, c.measured, &c.projector};
-    BestView best = best_view(scene, scanner, perturbed, masked, c.gain, &hint);
+    BestView best =
+        best_view(scene, scanner, perturbed, masked, std::max(c.gain, must_exceed), &hint);
     st.views_simulated += best.views_cast;
     st.views_bounded += perturbed.size() - best.views_cast;
     st.rays_cast += best.rays_cast;
@@ -225,15 +234,23 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     c.pose = perturbed[*best.index];
     c.measured = std::move(best.column);
     c.moves.push_back(c.pose);
+    c.move_measured.push_back(c.measured);
   };
 
   for (int step = 0; step < options.steps; ++step) {
     throw_if_cancelled(options.cancel);
     const VisibilityMatrix& a = candidates.visibility;
     // The `starts` best columns by new coverage (ties: lowest index) start the climbs.
+    std::vector<std::size_t> gains(a.num_views());
+    parallel_for(
+        a.num_views(), options.threads,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t j = b; j < e; ++j) gains[j] = new_coverage(j);
+        },
+        16);
     std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)
     for (std::size_t j = 0; j < a.num_views(); ++j) {
-      if (const std::size_t g = new_coverage(j); g > 0) ranked.emplace_back(g, j);
+      if (gains[j] > 0) ranked.emplace_back(gains[j], j);
     }
     if (ranked.empty()) break;  // nothing adds coverage
     const std::size_t starts = std::min<std::size_t>(ranked.size(), std::size_t(options.starts));
@@ -248,22 +265,32 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     // ranked start) climbs on to the end. One start: a single climb.
     Climb lead = start_at(ranked[0].second);
     for (int r = 0; r < options.race_rounds && starts > 1 && !lead.done(options); ++r) {
-      climb_round(lead);
+      climb_round(lead, 0);
     }
     for (std::size_t s = 1; s < starts; ++s) {
       Climb c = start_at(ranked[s].second);
-      for (int r = 0; r < options.race_rounds && !c.done(options); ++r) climb_round(c);
+      for (int r = 0; r < options.race_rounds && !c.done(options); ++r) {
+        climb_round(c, r + 1 == options.race_rounds ? lead.gain : 0);
+      }
       if (c.gain > lead.gain) lead = std::move(c);
     }
-    while (!lead.done(options)) climb_round(lead);
+    while (!lead.done(options)) climb_round(lead, 0);
 
     if (!lead.moves.empty()) {
-      // Every pose the leader moved to becomes a candidate, all simulated on all points at once.
-      SimulationResult full = simulate_views(scene, scanner, lead.moves, sim_options);
-      st.rays_cast += full.rays_cast;
+      // Every pose the leader moved to becomes a candidate, simulated on all points: its measured
+      // masked points are known from the climb, so only the other points are simulated now.
+      for (std::size_t i = 0; i < m; ++i) unmasked[i] = uncovered[i] ? 0 : 1;
+      SimulationResult rest = simulate_views(scene, scanner, lead.moves, rest_options);
+      st.rays_cast += rest.rays_cast;
       st.views_simulated += lead.moves.size();
       candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
-      candidates.visibility.append_columns(full.visibility);
+      for (std::size_t v = 0; v < lead.moves.size(); ++v) {
+        const auto others = rest.visibility.column(v);
+        const auto& known = lead.move_measured[v];
+        merged.resize(others.size() + known.size());
+        std::merge(others.begin(), others.end(), known.begin(), known.end(), merged.begin());
+        candidates.visibility.append_column(merged);
+      }
     }
     // The step's view is the column of largest true new coverage (ties: lowest index), as the
     // greedy evaluation will pick it: the climbs compared sampled gains, which can disagree.

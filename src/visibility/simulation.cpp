@@ -11,12 +11,16 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
 
 namespace sightline {
+
+// Results written by different threads are kept this far apart (no false sharing).
+constexpr std::size_t kCacheLine = 64;
 
 // ---------------------------------------------------------------------------------------------
 // Scene: the points reordered by grid cell (so a cell is a contiguous range and nearby points are
@@ -37,6 +41,18 @@ struct SimulationScene::Impl {
   std::vector<std::uint32_t> occ_all;  // 0, 1, ... (every non-empty cell)
   std::vector<std::size_t> occ_key;    // grid key of each non-empty cell (ascending)
   std::vector<Vec3> box_lo, box_hi;
+  // Blocks of kBlock^3 grid cells, for culling a view's cells a block at a time: the non-empty
+  // cells grouped by block (block key ascending, cells ascending within a block): block k holds
+  // cells blk_cells[blk_start[k], blk_start[k+1]), inside the box [blk_lo[k], blk_hi[k]] (the
+  // union of their tight boxes).
+  static constexpr int kBlock = 4;
+  static constexpr double kPi = std::numbers::pi;
+  // Per non-empty cell: a cone holding its points' normals (unit axis, half-angle in radians;
+  // pi = no cone: normals that cancel out or are longer than unit) and its box's half diagonal.
+  std::vector<Vec3> cone_axis;
+  std::vector<double> cone_half, box_radius;
+  std::vector<std::uint32_t> blk_cells, blk_start;
+  std::vector<Vec3> blk_lo, blk_hi;
 
   [[nodiscard]] int coord(double v, int axis) const {
     const double c = std::floor((v - origin[axis]) / cell);
@@ -97,33 +113,114 @@ struct SimulationScene::Impl {
       box_hi.push_back(hi);
       occ_start.push_back(cell_start[k + 1]);
     }
+    build_blocks();
+    build_cones();
+  }
+
+  void build_cones() {
+    const std::size_t cells = occ_key.size();
+    cone_axis.assign(cells, Vec3::UnitZ());
+    cone_half.assign(cells, kPi);
+    box_radius.resize(cells);
+    for (std::size_t t = 0; t < cells; ++t) {
+      box_radius[t] = 0.5 * (box_hi[t] - box_lo[t]).norm();
+      Vec3 sum = Vec3::Zero();
+      bool unit = true;
+      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
+        sum += normals[i];
+        unit = unit && normals[i].squaredNorm() <= 1.0 + 1e-12;
+      }
+      if (!unit || !(sum.norm() > 1e-6)) continue;
+      const Vec3 axis = sum.normalized();
+      double half = 0.0;
+      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
+        const double len = normals[i].norm();
+        if (!(len > 0.5)) {  // a short normal fails incidence sooner, but keep the cone honest
+          half = kPi;
+          break;
+        }
+        half = std::max(half, std::acos(std::clamp(axis.dot(normals[i]) / len, -1.0, 1.0)));
+      }
+      cone_axis[t] = axis;
+      cone_half[t] = std::min(kPi, half + 1e-7);
+    }
+  }
+
+  /// True when no point of non-empty cell t can face `origin` within theta_max: every angle
+  /// between a normal of the cell and the direction to the origin exceeds theta_max (by a margin
+  /// far above rounding), so every point fails check()'s incidence test.
+  [[nodiscard]] bool cell_faces_away(std::size_t t, const Vec3& origin, double theta_max) const {
+    if (cone_half[t] >= kPi) return false;
+    const Vec3 v = origin - 0.5 * (box_lo[t] + box_hi[t]);
+    const double dist = v.norm();
+    if (!(dist > 2.0 * box_radius[t])) return false;
+    const double toward = std::acos(std::clamp(cone_axis[t].dot(v) / dist, -1.0, 1.0));
+    const double spread = std::asin(box_radius[t] / dist);
+    return toward - cone_half[t] - spread > theta_max + 1e-6;
+  }
+
+  void build_blocks() {
+    const std::array<std::size_t, 3> bd = {std::size_t(dims[0] + kBlock - 1) / kBlock,
+                                           std::size_t(dims[1] + kBlock - 1) / kBlock,
+                                           std::size_t(dims[2] + kBlock - 1) / kBlock};
+    std::vector<std::pair<std::size_t, std::uint32_t>> by_block(occ_key.size());  // (block, t)
+    for (std::size_t t = 0; t < occ_key.size(); ++t) {
+      const std::size_t k = occ_key[t];
+      const std::size_t x = k % std::size_t(dims[0]), y = (k / std::size_t(dims[0])) % dims[1],
+                        z = k / (std::size_t(dims[0]) * dims[1]);
+      const std::size_t b = x / kBlock + bd[0] * (y / kBlock + bd[1] * (z / kBlock));
+      by_block[t] = {b, static_cast<std::uint32_t>(t)};
+    }
+    std::sort(by_block.begin(), by_block.end());
+    blk_cells.clear();
+    blk_start.assign(1, 0);
+    blk_lo.clear();
+    blk_hi.clear();
+    for (std::size_t i = 0; i < by_block.size(); ++i) {
+      const std::uint32_t t = by_block[i].second;
+      if (i == 0 || by_block[i].first != by_block[i - 1].first) {
+        if (i > 0) blk_start.push_back(static_cast<std::uint32_t>(blk_cells.size()));
+        blk_lo.push_back(box_lo[t]);
+        blk_hi.push_back(box_hi[t]);
+      }
+      blk_cells.push_back(t);
+      blk_lo.back() = blk_lo.back().cwiseMin(box_lo[t]);
+      blk_hi.back() = blk_hi.back().cwiseMax(box_hi[t]);
+    }
+    if (!blk_cells.empty()) blk_start.push_back(static_cast<std::uint32_t>(blk_cells.size()));
   }
 
   /// Some of the non-empty cells (`cells`, ascending indices t) and their points: listed cell u
   /// holds entries [start[u], start[u+1]) of `items` (internal indices, ascending); items empty =
   /// the identity (the scene's own table of every point).
+  /// `slot` (masked tables only): slot[t] = the listed index u of non-empty cell t, or kNoSlot.
+  static constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
   struct CellTable {
     std::span<const std::uint32_t> cells;
     std::span<const std::uint32_t> start;
     std::span<const std::uint32_t> items;
+    std::span<const std::uint32_t> slot;
   };
-  [[nodiscard]] CellTable all_points() const { return {occ_all, occ_start, {}}; }
+  [[nodiscard]] CellTable all_points() const { return {occ_all, occ_start, {}, {}}; }
 
   /// The cell table of the points with mask[original index] != 0, into the given buffers.
   CellTable masked(std::span<const std::uint8_t> mask, std::vector<std::uint32_t>& cells,
-                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) const {
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items,
+                   std::vector<std::uint32_t>& slot) const {
     cells.clear();
     start.assign(1, 0);
     items.clear();
+    slot.assign(occ_key.size(), kNoSlot);
     for (std::size_t t = 0; t + 1 < occ_start.size(); ++t) {
       for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
         if (mask[original[i]]) items.push_back(i);
       }
       if (items.size() == start.back()) continue;
+      slot[t] = static_cast<std::uint32_t>(cells.size());
       cells.push_back(static_cast<std::uint32_t>(t));
       start.push_back(static_cast<std::uint32_t>(items.size()));
     }
-    return {cells, start, items};
+    return {cells, start, items, slot};
   }
 
   /// Internal indices of the points of `table` within radius of c (ascending for the scene's own
@@ -186,6 +283,35 @@ struct SimulationScene::Impl {
       }
     }
     for (std::size_t u = 0; u < table.cells.size(); ++u) consider(u);
+  }
+
+  /// visit_sphere for a large sphere (a view's), a block of cells at a time: a block farther than
+  /// the radius, or that classify(lo, hi) puts outside, is skipped whole; visit(t, b, e, whole,
+  /// side) gets the classification of the cell's block (never kOutside). Cells in block order.
+  template <class Classify, class Visit>
+  void visit_blocks(const CellTable& table, const Vec3& c, double radius, Classify&& classify,
+                    Visit&& visit) const {
+    if (positions.empty() || !(radius >= 0.0)) return;
+    const double r2 = radius * radius;
+    const double r2_out = r2 * (1 + 1e-12), r2_in = r2 * (1 - 1e-12);
+    const auto near2 = [&](const Vec3& lo, const Vec3& hi) {
+      return (lo - c).cwiseMax(c - hi).cwiseMax(0.0).squaredNorm();
+    };
+    const bool identity = table.slot.empty();
+    for (std::size_t k = 0; k + 1 < blk_start.size(); ++k) {
+      if (near2(blk_lo[k], blk_hi[k]) > r2_out) continue;
+      const auto side = classify(blk_lo[k], blk_hi[k]);
+      if (side == decltype(side)::kOutside) continue;
+      for (std::uint32_t q = blk_start[k]; q < blk_start[k + 1]; ++q) {
+        const std::uint32_t t = blk_cells[q];
+        const std::uint32_t u = identity ? t : table.slot[t];
+        if (u == kNoSlot) continue;
+        const Vec3 below = box_lo[t] - c, above = c - box_hi[t];
+        if (below.cwiseMax(above).cwiseMax(0.0).squaredNorm() > r2_out) continue;
+        const Vec3 far = below.cwiseAbs().cwiseMax(above.cwiseAbs());
+        visit(t, table.start[u], table.start[u + 1], far.squaredNorm() < r2_in, side);
+      }
+    }
   }
 };
 
@@ -391,57 +517,66 @@ class ViewSimulator {
       return (s == Side::kInside ? dev.check_inside_frustum(p, n) : dev.check(p, n)) ==
              PointCheck::kVisible;
     };
-    scene_.visit_sphere(table_, centre, sphere_.radius,
-                        [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole) {
-                          // A cell of a few points is cheaper to test point by point (same answers
-                          // either way).
-                          const bool classify = e - b >= kClassifyFrom;
-                          const Vec3& lo = scene_.box_lo[t];
-                          const Vec3& hi = scene_.box_hi[t];
-                          const Side ps =
-                              proj && classify ? proj->classify_box(lo, hi) : Side::kPartial;
-                          if (ps == Side::kOutside)
-                            return;  // the projector fails every point (nothing counted)
-                          std::size_t out = 0;
-                          for (std::size_t c = 0; c < nc; ++c) {
-                            side[c] = classify ? cams[c].classify_box(lo, hi) : Side::kPartial;
-                            out += side[c] == Side::kOutside ? 1 : 0;
-                          }
-                          if (out == nc) {
-                            // Every camera fails every point: none is alive, only the projector's
-                            // passes count.
-                            if (!proj) return;
-                            for (std::uint32_t j = b; j < e; ++j) {
-                              const std::uint32_t i = identity ? j : table_.items[j];
-                              const Vec3& p = scene_.positions[i];
-                              if (!whole && (p - centre).squaredNorm() > r2) continue;
-                              stats.candidates += test(*proj, ps, p, scene_.normals[i]) ? 1 : 0;
-                            }
-                            return;
-                          }
-                          for (std::uint32_t j = b; j < e; ++j) {
-                            const std::uint32_t i = identity ? j : table_.items[j];
-                            const Vec3& p = scene_.positions[i];
-                            if (!whole && (p - centre).squaredNorm() > r2) continue;
-                            const Vec3& n = scene_.normals[i];
-                            if (proj) {
-                              if (!test(*proj, ps, p, n)) continue;
-                              ++stats.candidates;
-                            }
-                            std::size_t ok = 0;
-                            for (std::size_t c = 0; c < nc; ++c) {
-                              const bool v = test(cams[c], side[c], p, n);
-                              buf.pass.push_back(v ? 1 : 0);
-                              ok += v ? 1 : 0;
-                            }
-                            stats.candidates += ok;
-                            if (any ? ok == 0 : ok != nc) {
-                              buf.pass.resize(buf.pass.size() - nc);
-                              continue;
-                            }
-                            buf.alive.push_back(i);
-                          }
-                        });
+    // Blocks of cells outside the projector's frustum are skipped whole (without a projector,
+    // blocks are not classified).
+    const auto classify_block = [&](const Vec3& lo, const Vec3& hi) {
+      return proj ? proj->classify_box(lo, hi) : Side::kPartial;
+    };
+    scene_.visit_blocks(
+        table_, centre, sphere_.radius, classify_block,
+        [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole, Side block_side) {
+          // A cell of a few points is cheaper to test point by point (same answers
+          // either way).
+          // Cells whose normals all turn from the projector fail it whole.
+          if (proj && scene_.cell_faces_away(t, proj->origin(), spec_.theta_max)) return;
+          const bool classify = e - b >= kClassifyFrom;
+          const Vec3& lo = scene_.box_lo[t];
+          const Vec3& hi = scene_.box_hi[t];
+          const Side ps = !proj                         ? Side::kPartial
+                          : block_side == Side::kInside ? Side::kInside
+                          : classify                    ? proj->classify_box(lo, hi)
+                                                        : Side::kPartial;
+          if (ps == Side::kOutside) return;  // the projector fails every point (nothing counted)
+          std::size_t out = 0;
+          for (std::size_t c = 0; c < nc; ++c) {
+            side[c] = classify ? cams[c].classify_box(lo, hi) : Side::kPartial;
+            out += side[c] == Side::kOutside ? 1 : 0;
+          }
+          if (out == nc) {
+            // Every camera fails every point: none is alive, only the projector's
+            // passes count.
+            if (!proj) return;
+            for (std::uint32_t j = b; j < e; ++j) {
+              const std::uint32_t i = identity ? j : table_.items[j];
+              const Vec3& p = scene_.positions[i];
+              if (!whole && (p - centre).squaredNorm() > r2) continue;
+              stats.candidates += test(*proj, ps, p, scene_.normals[i]) ? 1 : 0;
+            }
+            return;
+          }
+          for (std::uint32_t j = b; j < e; ++j) {
+            const std::uint32_t i = identity ? j : table_.items[j];
+            const Vec3& p = scene_.positions[i];
+            if (!whole && (p - centre).squaredNorm() > r2) continue;
+            const Vec3& n = scene_.normals[i];
+            if (proj) {
+              if (!test(*proj, ps, p, n)) continue;
+              ++stats.candidates;
+            }
+            std::size_t ok = 0;
+            for (std::size_t c = 0; c < nc; ++c) {
+              const bool v = test(cams[c], side[c], p, n);
+              buf.pass.push_back(v ? 1 : 0);
+              ok += v ? 1 : 0;
+            }
+            stats.candidates += ok;
+            if (any ? ok == 0 : ok != nc) {
+              buf.pass.resize(buf.pass.size() - nc);
+              continue;
+            }
+            buf.alive.push_back(i);
+          }
+        });
   }
 
   /// Casts the rays the fusion needs for buf.alive and writes the measured points to `column`.
@@ -678,10 +813,10 @@ void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
 
 /// The points a call simulates: all of them, or the masked ones (a cell table built per call).
 struct PointTable {
-  std::vector<std::uint32_t> cells, start, items;
+  std::vector<std::uint32_t> cells, start, items, slot;
   SimulationScene::Impl::CellTable table;
   PointTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
-      : table(mask.empty() ? impl.all_points() : impl.masked(mask, cells, start, items)) {}
+      : table(mask.empty() ? impl.all_points() : impl.masked(mask, cells, start, items, slot)) {}
 };
 
 tbb::enumerable_thread_specific<Buffers> make_buffers(std::size_t points) {
@@ -772,10 +907,15 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   // Each cast view gives up as soon as it can no longer beat the best of the views before its
   // batch (its `need`, fixed before the batch runs, so the rays cast do not depend on threads).
   constexpr std::size_t kBatch = 2;
-  std::vector<std::uint32_t> column[kBatch];
-  ViewStats stats[kBatch];
-  bool complete[kBatch] = {};
-  std::vector<std::pair<std::uint32_t, std::uint8_t>> learned[kBatch];  // projector rays cast
+  // One cache line (at least) per view of a batch: the two threads append to their own
+  // vectors point by point, and vector headers sharing a line made them wait for each other.
+  struct alignas(kCacheLine) Slot {
+    std::vector<std::uint32_t> column;
+    ViewStats stats;
+    bool complete = false;
+    std::vector<std::pair<std::uint32_t, std::uint8_t>> learned;  // projector rays cast
+  };
+  Slot slots[kBatch];
   for (std::size_t k = 0; k < order.size() && can_win(order[k]);) {
     std::size_t batch[kBatch], need[kBatch];
     std::size_t n = 0;
@@ -796,29 +936,29 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
             hints.likely_hidden = first;
             if (at_cache[batch[i]]) {
               hints.projector_known = &cache->state;
-              learned[i].clear();
-              hints.learned = &learned[i];
+              slots[i].learned.clear();
+              hints.learned = &slots[i].learned;
             }
-            complete[i] =
-                sim.run_survivors(views[batch[i]], buf, column[i], stats[i], need[i], hints);
+            slots[i].complete = sim.run_survivors(views[batch[i]], buf, slots[i].column,
+                                                  slots[i].stats, need[i], hints);
           }
         },
         1);
     for (std::size_t i = 0; i < n; ++i) {
       if (at_cache[batch[i]]) {
-        for (const auto& [r, hidden] : learned[i]) cache->state[r] = hidden ? 2 : 1;
+        for (const auto& [r, hidden] : slots[i].learned) cache->state[r] = hidden ? 2 : 1;
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
       ++best.views_cast;
-      best.rays_cast += stats[i].rays;
-      stats[i] = {};
-      if (!complete[i]) continue;  // it could not beat the best before its batch
-      const std::size_t g = column[i].size(), j = batch[i];
+      best.rays_cast += slots[i].stats.rays;
+      slots[i].stats = {};
+      if (!slots[i].complete) continue;  // it could not beat the best before its batch
+      const std::size_t g = slots[i].column.size(), j = batch[i];
       if (g > best.visible || (g == best.visible && best.index && j < *best.index)) {
         best.index = j;
         best.visible = g;
-        best.column.swap(column[i]);
+        best.column.swap(slots[i].column);
       }
     }
   }
@@ -836,8 +976,11 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
   const SimulationScene::Impl::CellTable& table = points.table;
   ViewSimulator sim(impl, scanner, options.spec, table);
   if (views.size() == 1) sim.inner_threads_ = resolve_threads(options.threads);
-  std::vector<std::vector<std::uint32_t>> columns(views.size());
-  std::vector<ViewStats> stats(views.size());
+  struct alignas(kCacheLine) Slot {  // one line per view (see best_view)
+    std::vector<std::uint32_t> column;
+    ViewStats stats;
+  };
+  std::vector<Slot> slots(views.size());
   auto buffers = make_buffers(m);
   parallel_for(
       views.size(), options.threads,
@@ -845,7 +988,7 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
         Buffers& buf = buffers.local();
         for (std::size_t j = begin; j < end; ++j) {
           if (is_cancelled(options.cancel)) return;
-          sim.run(views[j], buf, columns[j], stats[j]);
+          sim.run(views[j], buf, slots[j].column, slots[j].stats);
         }
       },
       1);
@@ -855,10 +998,10 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
   result.visibility = VisibilityMatrix(m);
   result.visible_counts.reserve(views.size());
   for (std::size_t j = 0; j < views.size(); ++j) {
-    result.visibility.append_column(columns[j]);
-    result.visible_counts.push_back(columns[j].size());
-    result.candidates += stats[j].candidates;
-    result.rays_cast += stats[j].rays;
+    result.visibility.append_column(slots[j].column);
+    result.visible_counts.push_back(slots[j].column.size());
+    result.candidates += slots[j].stats.candidates;
+    result.rays_cast += slots[j].stats.rays;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 
 #include "sightline/core/error.hpp"
 #include "sightline/cover/set_cover.hpp"
@@ -162,6 +163,117 @@ TEST_F(CavityBoxRefinement, RaceOfZeroRoundsIsOneClimbAndAFullRaceKeepsTheBestCl
     start_best = std::max(start_best, r.candidates.visibility.column(j).size());
   }
   EXPECT_GE(one.second, start_best);
+}
+
+TEST_F(CavityBoxRefinement, RefinedColumnsAreFullSimulationsOfTheirPoses) {
+  // The poses a climb moves to reuse their measured scored points and simulate only the rest:
+  // each appended column must be exactly what a full simulation of its pose measures.
+  ViewCandidates c = r.candidates;
+  RefinementOptions ro;
+  ro.steps = 4;
+  refine_greedy(scene, scanner, MeasurementSpec{}, c, ro);
+  const std::size_t first = r.candidates.views.size();
+  ASSERT_GT(c.views.size(), first) << "no climb moved: the test checks nothing";
+  const std::span<const Pose> added(c.views.data() + first, c.views.size() - first);
+  SimulationOptions so;
+  const SimulationResult full = simulate_views(scene, scanner, added, so);
+  for (std::size_t j = 0; j < added.size(); ++j) {
+    const auto x = c.visibility.column(first + j), y = full.visibility.column(j);
+    ASSERT_TRUE(std::equal(x.begin(), x.end(), y.begin(), y.end())) << "column " << first + j;
+  }
+}
+
+TEST_F(CavityBoxRefinement, RaceIsTheSameAsClimbingEveryStartOnItsOwnGain) {
+  // The race's last rounds ask for more than the best start's gain; a plain race (every round
+  // asks only for more than its own climb's gain, every start compared at the end) must end with
+  // the same leaders, hence the same poses. Reference: the plain refinement, written out here, on
+  // every point (sample 1), several steps, for several race shapes.
+  int rivals_led = 0;
+  for (const auto& [starts, race_rounds] : {std::pair(4, 2), std::pair(8, 1), std::pair(6, 3)}) {
+    SCOPED_TRACE(testing::Message() << starts << " starts, " << race_rounds << " rounds");
+    RefinementOptions ro;
+    ro.steps = 6;
+    ro.sample_fraction = 1;
+    ro.starts = starts;
+    ro.race_rounds = race_rounds;
+    ViewCandidates got = r.candidates;
+    refine_greedy(scene, scanner, MeasurementSpec{}, got, ro);
+
+    ViewCandidates want = r.candidates;
+    const std::size_t m = tp.points.size();
+    std::vector<std::uint8_t> covered(m, 0), uncovered(m, 1);
+    SimulationOptions masked;
+    masked.point_mask = uncovered;
+    const auto gain = [&](std::size_t j) {
+      std::size_t g = 0;
+      for (std::uint32_t i : want.visibility.column(j)) g += covered[i] ? 0 : 1;
+      return g;
+    };
+    struct Climb {
+      Pose pose;
+      std::size_t gain = 0;
+      RefinementOptions scale;
+      std::vector<Pose> moves;
+      int rounds = 0, shrinks = 0;
+    };
+    const auto round = [&](Climb& k) {
+      ++k.rounds;
+      const auto p = refinement_perturbations(k.pose, scanner, k.scale);
+      const BestView b = best_view(scene, scanner, p, masked, k.gain);
+      if (!b.index) {
+        ++k.shrinks;
+        k.scale.shift *= ro.climb_scale;
+        k.scale.depth_shift *= ro.climb_scale;
+        k.scale.tilt_deg *= ro.climb_scale;
+        for (double& roll : k.scale.rolls_deg) roll *= ro.climb_scale;
+        return;
+      }
+      k.gain = b.visible;
+      k.pose = p[*b.index];
+      k.moves.push_back(k.pose);
+    };
+    const auto done = [&](const Climb& k) {
+      return k.rounds > ro.climb_rounds || k.shrinks > ro.climb_shrinks;
+    };
+    for (int step = 0; step < ro.steps; ++step) {
+      std::vector<std::size_t> order(want.views.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t x, std::size_t y) { return gain(x) > gain(y); });
+      if (gain(order[0]) == 0) break;
+      for (std::size_t i = 0; i < m; ++i) uncovered[i] = covered[i] ? 0 : 1;
+      std::vector<Climb> race;
+      for (int s = 0; s < starts && gain(order[s]) > 0; ++s) {
+        Climb k{want.views[order[s]], gain(order[s]), ro};
+        for (int q = 0; q < race_rounds && !done(k); ++q) round(k);
+        race.push_back(std::move(k));
+      }
+      std::size_t lead = 0;
+      for (std::size_t s = 1; s < race.size(); ++s)
+        lead = race[s].gain > race[lead].gain ? s : lead;
+      rivals_led += lead > 0 ? 1 : 0;
+      while (!done(race[lead])) round(race[lead]);
+      const std::vector<Pose>& moves = race[lead].moves;
+      std::size_t chosen = order[0], chosen_gain = gain(order[0]);
+      if (!moves.empty()) {
+        SimulationOptions all;
+        want.visibility.append_columns(simulate_views(scene, scanner, moves, all).visibility);
+        want.views.insert(want.views.end(), moves.begin(), moves.end());
+        for (std::size_t j = want.views.size() - moves.size(); j < want.views.size(); ++j) {
+          if (gain(j) > chosen_gain) chosen = j, chosen_gain = gain(j);
+        }
+      }
+      for (std::uint32_t i : want.visibility.column(chosen)) covered[i] = 1;
+    }
+    ASSERT_EQ(got.views.size(), want.views.size());
+    for (std::size_t j = 0; j < want.views.size(); ++j) {
+      EXPECT_EQ((got.views[j].position - want.views[j].position).norm(), 0.0) << j;
+      EXPECT_EQ(got.views[j].orientation.angularDistance(want.views[j].orientation), 0.0) << j;
+      const auto x = got.visibility.column(j), y = want.visibility.column(j);
+      EXPECT_TRUE(std::equal(x.begin(), x.end(), y.begin(), y.end())) << j;
+    }
+  }
+  EXPECT_GT(rivals_led, 0) << "the first start always led: the race's threshold is untested";
 }
 
 }  // namespace
