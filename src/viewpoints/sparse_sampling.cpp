@@ -170,12 +170,12 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   sim_options.cancel = options.cancel;
   // Perturbations are scored against the still-uncovered scored points only (their gain is all a
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
-  SimulationOptions masked = sim_options;
-  masked.point_mask = uncovered;
+  SimulationOptions masked = sim_options;    // on the step's scored uncovered points
   std::vector<std::uint8_t> unmasked(m, 0);  // the complement of `uncovered`
   SimulationOptions rest_options = sim_options;
   rest_options.point_mask = unmasked;
   std::vector<std::uint32_t> merged;
+  std::vector<std::size_t> gain_bound;           // per column: at least its new coverage
   auto new_coverage = [&](std::size_t column) {  // true gain: points of the column not covered
     std::size_t g = 0;
     for (std::uint32_t r : candidates.visibility.column(column)) g += covered[r] ? 0 : 1;
@@ -240,26 +240,46 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   for (int step = 0; step < options.steps; ++step) {
     throw_if_cancelled(options.cancel);
     const VisibilityMatrix& a = candidates.visibility;
-    // The `starts` best columns by new coverage (ties: lowest index) start the climbs.
-    std::vector<std::size_t> gains(a.num_views());
-    parallel_for(
-        a.num_views(), options.threads,
-        [&](std::size_t b, std::size_t e) {
-          for (std::size_t j = b; j < e; ++j) gains[j] = new_coverage(j);
-        },
-        16);
-    std::vector<std::pair<std::size_t, std::size_t>> ranked;  // (gain, column)
+    // The `starts` best columns by new coverage (ties: lowest index) start the climbs. Lazily:
+    // a column's new coverage only shrinks as points get covered, so the last value computed is
+    // an upper bound; a max-heap of bounds (ties: lowest index) recomputes its top until the top
+    // is exact, which then ranks next (the same ranking as computing every column).
+    for (std::size_t j = gain_bound.size(); j < a.num_views(); ++j) {
+      gain_bound.push_back(a.column(j).size());
+    }
+    using Entry = std::pair<std::size_t, std::size_t>;  // (gain or its bound, column)
+    const auto ranks_below = [](const Entry& x, const Entry& y) {
+      return x.first != y.first ? x.first < y.first : x.second > y.second;
+    };
+    std::vector<Entry> heap;
     for (std::size_t j = 0; j < a.num_views(); ++j) {
-      if (gains[j] > 0) ranked.emplace_back(gains[j], j);
+      if (gain_bound[j] > 0) heap.emplace_back(gain_bound[j], j);
+    }
+    std::make_heap(heap.begin(), heap.end(), ranks_below);
+    std::vector<std::uint8_t> exact(a.num_views(), 0);
+    std::vector<Entry> ranked;  // (gain, column), best first
+    while (!heap.empty() && ranked.size() < std::size_t(options.starts)) {
+      std::pop_heap(heap.begin(), heap.end(), ranks_below);
+      const Entry top = heap.back();
+      heap.pop_back();
+      if (exact[top.second]) {
+        ranked.push_back(top);
+        continue;
+      }
+      const std::size_t g = new_coverage(top.second);
+      gain_bound[top.second] = g;
+      exact[top.second] = 1;
+      if (g > 0) {
+        heap.emplace_back(g, top.second);
+        std::push_heap(heap.begin(), heap.end(), ranks_below);
+      }
     }
     if (ranked.empty()) break;  // nothing adds coverage
-    const std::size_t starts = std::min<std::size_t>(ranked.size(), std::size_t(options.starts));
-    std::partial_sort(ranked.begin(), ranked.begin() + std::ptrdiff_t(starts), ranked.end(),
-                      [](const auto& x, const auto& y) {
-                        return x.first != y.first ? x.first > y.first : x.second < y.second;
-                      });
+    const std::size_t starts = ranked.size();
     ++st.steps;
     for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
+    const PointSubset step_points(scene, uncovered);  // every round of the step scores these
+    masked.subset = &step_points;
 
     // A race: each start climbs race_rounds rounds; the leader (largest gain, ties: the better
     // ranked start) climbs on to the end. One start: a single climb.

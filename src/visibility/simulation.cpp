@@ -149,12 +149,16 @@ struct SimulationScene::Impl {
   /// True when no point of non-empty cell t can face `origin` within theta_max: every angle
   /// between a normal of the cell and the direction to the origin exceeds theta_max (by a margin
   /// far above rounding), so every point fails check()'s incidence test.
-  [[nodiscard]] bool cell_faces_away(std::size_t t, const Vec3& origin, double theta_max) const {
+  /// cos_theta_max = cos(theta_max), for the quick answer of cells turned towards the origin.
+  [[nodiscard]] bool cell_faces_away(std::size_t t, const Vec3& origin, double theta_max,
+                                     double cos_theta_max) const {
     if (cone_half[t] >= kPi) return false;
     const Vec3 v = origin - 0.5 * (box_lo[t] + box_hi[t]);
     const double dist = v.norm();
     if (!(dist > 2.0 * box_radius[t])) return false;
-    const double toward = std::acos(std::clamp(cone_axis[t].dot(v) / dist, -1.0, 1.0));
+    const double cos_toward = cone_axis[t].dot(v) / dist;
+    if (cos_toward >= cos_theta_max) return false;  // the axis faces the origin within theta_max
+    const double toward = std::acos(std::max(cos_toward, -1.0));
     const double spread = std::asin(box_radius[t] / dist);
     return toward - cone_half[t] - spread > theta_max + 1e-6;
   }
@@ -503,6 +507,7 @@ class ViewSimulator {
     const bool identity = table_.items.empty();
     const Vec3 centre = view.apply(sphere_.center);
     const double r2 = sphere_.radius * sphere_.radius;
+    const double cos_theta_max = std::cos(spec_.theta_max);
     buf.alive.clear();
     buf.pass.clear();
     std::array<Side, 8> side_small{};
@@ -525,10 +530,10 @@ class ViewSimulator {
     scene_.visit_blocks(
         table_, centre, sphere_.radius, classify_block,
         [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole, Side block_side) {
-          // A cell of a few points is cheaper to test point by point (same answers
-          // either way).
           // Cells whose normals all turn from the projector fail it whole.
-          if (proj && scene_.cell_faces_away(t, proj->origin(), spec_.theta_max)) return;
+          if (proj && scene_.cell_faces_away(t, proj->origin(), spec_.theta_max, cos_theta_max))
+            return;
+          // A cell of a few points is cheaper to test point by point (same answers either way).
           const bool classify = e - b >= kClassifyFrom;
           const Vec3& lo = scene_.box_lo[t];
           const Vec3& hi = scene_.box_hi[t];
@@ -809,15 +814,59 @@ void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
     throw Error("simulation: point_mask has " + std::to_string(options.point_mask.size()) +
                 " entries for " + std::to_string(scene.points().size()) + " points");
   }
+  if (options.subset != nullptr && !options.point_mask.empty()) {
+    throw Error("simulation: both a point_mask and a prepared subset given");
+  }
+  if (options.subset != nullptr && &options.subset->scene() != &scene) {
+    throw Error("simulation: the prepared point subset belongs to another scene");
+  }
 }
 
-/// The points a call simulates: all of them, or the masked ones (a cell table built per call).
-struct PointTable {
+/// The cell table of some points, with its storage.
+struct MaskedTable {
   std::vector<std::uint32_t> cells, start, items, slot;
   SimulationScene::Impl::CellTable table;
-  PointTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
-      : table(mask.empty() ? impl.all_points() : impl.masked(mask, cells, start, items, slot)) {}
+  MaskedTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
+      : table(impl.masked(mask, cells, start, items, slot)) {}
 };
+
+/// The points a call simulates: all of them, the prepared subset, or the masked ones (a cell
+/// table built for the call).
+struct PointTable {
+  std::optional<MaskedTable> own;
+  SimulationScene::Impl::CellTable table;
+  PointTable(const SimulationScene::Impl& impl, const SimulationOptions& options);
+};
+
+}  // namespace
+
+struct PointSubset::Impl {
+  MaskedTable masked;
+};
+
+PointSubset::PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask)
+    : scene_(&scene) {
+  if (mask.size() != scene.points().size()) {
+    throw Error("point subset: the mask has " + std::to_string(mask.size()) + " entries for " +
+                std::to_string(scene.points().size()) + " points");
+  }
+  impl_ = std::make_unique<Impl>(Impl{MaskedTable(scene.impl(), mask)});
+}
+PointSubset::~PointSubset() = default;
+PointSubset::PointSubset(PointSubset&&) noexcept = default;
+PointSubset& PointSubset::operator=(PointSubset&&) noexcept = default;
+
+namespace {
+
+PointTable::PointTable(const SimulationScene::Impl& impl, const SimulationOptions& options) {
+  if (options.subset != nullptr) {
+    table = options.subset->impl().masked.table;
+  } else if (options.point_mask.empty()) {
+    table = impl.all_points();
+  } else {
+    table = own.emplace(impl, options.point_mask).table;
+  }
+}
 
 tbb::enumerable_thread_specific<Buffers> make_buffers(std::size_t points) {
   return tbb::enumerable_thread_specific<Buffers>([points] {
@@ -834,7 +883,7 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
                    std::size_t must_exceed, const BestViewHint* hint) {
   check_inputs(scene, scanner, views, options);
   const SimulationScene::Impl& impl = scene.impl();
-  const PointTable points(impl, options.point_mask);
+  const PointTable points(impl, options);
   const ViewSimulator sim(impl, scanner, options.spec, points.table);
   auto buffers = make_buffers(impl.positions.size());
   BestView best;
@@ -849,11 +898,23 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
     std::vector<std::uint8_t> pass;
   };
   std::vector<Survivors> survivors(views.size());
+  if (hint != nullptr && (!hint->reference.position.allFinite() ||
+                          !hint->reference.orientation.coeffs().allFinite())) {
+    throw Error("best view: the hint's reference pose is not finite");
+  }
+  // The hint's reference is bounded alongside the views (its survivors: the last item).
+  std::vector<std::uint32_t> reference_alive;
+  const std::size_t items = views.size() + (hint != nullptr ? 1 : 0);
   parallel_for(
-      views.size(), options.threads,
+      items, options.threads,
       [&](std::size_t b, std::size_t e) {
         Buffers& buf = buffers.local();
         for (std::size_t j = b; j < e; ++j) {
+          if (j == views.size()) {
+            (void)sim.bound(hint->reference, buf);
+            reference_alive.assign(buf.alive.begin(), buf.alive.end());
+            continue;
+          }
           bound[j] = sim.bound(views[j], buf);
           if (bound[j] > must_exceed) {
             survivors[j].alive.assign(buf.alive.begin(), buf.alive.end());
@@ -869,14 +930,8 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   // The hint's likely hidden points: those passing the reference's cheap tests, not measured.
   std::vector<std::uint8_t> likely_hidden;
   if (hint != nullptr && !order.empty()) {
-    if (!hint->reference.position.allFinite() ||
-        !hint->reference.orientation.coeffs().allFinite()) {
-      throw Error("best view: the hint's reference pose is not finite");
-    }
-    Buffers& buf = buffers.local();
-    (void)sim.bound(hint->reference, buf);
     likely_hidden.assign(impl.positions.size(), 0);
-    for (const std::uint32_t i : buf.alive) likely_hidden[impl.original[i]] = 1;
+    for (const std::uint32_t i : reference_alive) likely_hidden[impl.original[i]] = 1;
     for (const std::uint32_t r : hint->measured) {
       if (r >= likely_hidden.size())
         throw Error("best view: a hint's measured point is out of range");
@@ -972,7 +1027,7 @@ SimulationResult simulate_views(const SimulationScene& scene, const ScannerModel
   check_inputs(scene, scanner, views, options);
   const SimulationScene::Impl& impl = scene.impl();
   const std::size_t m = impl.positions.size();
-  const PointTable points(impl, options.point_mask);
+  const PointTable points(impl, options);
   const SimulationScene::Impl::CellTable& table = points.table;
   ViewSimulator sim(impl, scanner, options.spec, table);
   if (views.size() == 1) sim.inner_threads_ = resolve_threads(options.threads);

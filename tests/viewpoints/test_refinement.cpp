@@ -71,7 +71,28 @@ TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
     EXPECT_GT(expected.size(), 0u);
   }
   EXPECT_LT(b.rays_cast, a.rays_cast);
+  // A prepared subset is the same mask: the same columns, rays and best view.
+  const PointSubset subset(scene, mask);
+  SimulationOptions prepared;
+  prepared.subset = &subset;
+  const auto c = simulate_views(scene, scanner, views, prepared);
+  EXPECT_TRUE(c.visibility == b.visibility);
+  EXPECT_EQ(c.rays_cast, b.rays_cast);
+  const BestView bm = best_view(scene, scanner, views, masked);
+  const BestView bp = best_view(scene, scanner, views, prepared);
+  EXPECT_EQ(bm.index, bp.index);
+  EXPECT_EQ(bm.column, bp.column);
+  EXPECT_EQ(bm.rays_cast, bp.rays_cast);
+  // Misuse: a mask and a subset at once, a subset of another scene, a mask of the wrong size.
+  prepared.point_mask = mask;
+  EXPECT_THROW(simulate_views(scene, scanner, views, prepared), Error);
+  const SimulationScene other(pts, *tp.caster);
+  SimulationOptions foreign;
+  foreign.subset = &subset;
+  EXPECT_THROW(simulate_views(other, scanner, views, foreign), Error);
+  EXPECT_THROW(best_view(other, scanner, views, foreign), Error);
   std::vector<std::uint8_t> wrong(pts.size() + 1, 1);
+  EXPECT_THROW(PointSubset(scene, wrong), Error);
   masked.point_mask = wrong;
   EXPECT_THROW(simulate_views(scene, scanner, views, masked), Error);
 }

@@ -16,12 +16,17 @@
 
 namespace sightline {
 
+class PointSubset;
+
 struct SimulationOptions {
   MeasurementSpec spec;
   int threads = 0;  ///< 0 = all; results do not depend on it
   /// Optional: only points i with point_mask[i] != 0 are simulated (the others are never in a
   /// column and cast no ray); empty = all points. Size must equal the number of points.
   std::span<const std::uint8_t> point_mask;
+  /// Optional: the same as point_mask, prepared once for many calls (not with point_mask; it
+  /// must belong to the scene simulated).
+  const PointSubset* subset = nullptr;
   const CancelToken* cancel = nullptr;  ///< polled between views (throws Cancelled)
   [[nodiscard]] std::string validate() const { return spec.validate(); }
 };
@@ -51,6 +56,26 @@ class SimulationScene {
   [[nodiscard]] const Impl& impl() const { return *impl_; }
 
  private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A point mask prepared for a scene (its points' cell table), for the calls that share it: the
+/// refinement scores every perturbation of a step on the same points. Keeps a reference to the
+/// scene, which must outlive it.
+class PointSubset {
+ public:
+  struct Impl;  ///< opaque; defined in simulation.cpp
+
+  /// mask: one entry per point of the scene (throws Error otherwise); nonzero = simulated.
+  PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask);
+  ~PointSubset();
+  PointSubset(PointSubset&&) noexcept;
+  PointSubset& operator=(PointSubset&&) noexcept;
+  [[nodiscard]] const SimulationScene& scene() const { return *scene_; }
+  [[nodiscard]] const Impl& impl() const { return *impl_; }
+
+ private:
+  const SimulationScene* scene_;
   std::unique_ptr<Impl> impl_;
 };
 
