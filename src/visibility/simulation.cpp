@@ -199,32 +199,46 @@ struct SimulationScene::Impl {
   /// the identity (the scene's own table of every point).
   /// `slot` (masked tables only): slot[t] = the listed index u of non-empty cell t, or kNoSlot.
   static constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+  /// `pos` and `nrm`: entry j's position and normal (the scene's arrays for its own table; for a
+  /// masked table, packed copies in entry order, so that its scattered points load contiguously).
   struct CellTable {
     std::span<const std::uint32_t> cells;
     std::span<const std::uint32_t> start;
     std::span<const std::uint32_t> items;
     std::span<const std::uint32_t> slot;
+    std::span<const Vec3> pos, nrm;
   };
-  [[nodiscard]] CellTable all_points() const { return {occ_all, occ_start, {}, {}}; }
+  [[nodiscard]] CellTable all_points() const {
+    return {occ_all, occ_start, {}, {}, positions, normals};
+  }
 
-  /// The cell table of the points with mask[original index] != 0, into the given buffers.
-  CellTable masked(std::span<const std::uint8_t> mask, std::vector<std::uint32_t>& cells,
-                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items,
-                   std::vector<std::uint32_t>& slot) const {
-    cells.clear();
-    start.assign(1, 0);
-    items.clear();
-    slot.assign(occ_key.size(), kNoSlot);
+  /// The storage of a masked cell table.
+  struct MaskedStorage {
+    std::vector<std::uint32_t> cells, start, items, slot;
+    std::vector<Vec3> pos, nrm;
+  };
+  /// The cell table of the points with mask[original index] != 0, into the given storage.
+  CellTable masked(std::span<const std::uint8_t> mask, MaskedStorage& out) const {
+    out.cells.clear();
+    out.start.assign(1, 0);
+    out.items.clear();
+    out.slot.assign(occ_key.size(), kNoSlot);
     for (std::size_t t = 0; t + 1 < occ_start.size(); ++t) {
       for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
-        if (mask[original[i]]) items.push_back(i);
+        if (mask[original[i]]) out.items.push_back(i);
       }
-      if (items.size() == start.back()) continue;
-      slot[t] = static_cast<std::uint32_t>(cells.size());
-      cells.push_back(static_cast<std::uint32_t>(t));
-      start.push_back(static_cast<std::uint32_t>(items.size()));
+      if (out.items.size() == out.start.back()) continue;
+      out.slot[t] = static_cast<std::uint32_t>(out.cells.size());
+      out.cells.push_back(static_cast<std::uint32_t>(t));
+      out.start.push_back(static_cast<std::uint32_t>(out.items.size()));
     }
-    return {cells, start, items, slot};
+    out.pos.resize(out.items.size());
+    out.nrm.resize(out.items.size());
+    for (std::size_t j = 0; j < out.items.size(); ++j) {
+      out.pos[j] = positions[out.items[j]];
+      out.nrm[j] = normals[out.items[j]];
+    }
+    return {out.cells, out.start, out.items, out.slot, out.pos, out.nrm};
   }
 
   /// Internal indices of the points of `table` within radius of c (ascending for the scene's own
@@ -469,7 +483,7 @@ class ViewSimulator {
   std::size_t bound(const Pose& view, Buffers& buf) const {
     const Prepared d = prepare(view);
     ViewStats unused;
-    cheap_tests(view, d, buf, unused);
+    cheap_tests(view, d, buf, unused, false);
     return buf.alive.size();
   }
 
@@ -492,7 +506,10 @@ class ViewSimulator {
  private:
   /// buf.alive = the candidates passing the projector's and enough cameras' cheap tests, with
   /// buf.pass their per-camera results.
-  void cheap_tests(const Pose& view, const Prepared& d, Buffers& buf, ViewStats& stats) const {
+  /// count_candidates = false: stats.candidates may be left short (no point is tested only to
+  /// count it).
+  void cheap_tests(const Pose& view, const Prepared& d, Buffers& buf, ViewStats& stats,
+                   bool count_candidates = true) const {
     const std::size_t nc = scanner_.cameras.size();
     const std::optional<PreparedDevice>& proj = d.proj;
     const std::vector<PreparedDevice>& cams = d.cams;
@@ -550,20 +567,19 @@ class ViewSimulator {
           if (out == nc) {
             // Every camera fails every point: none is alive, only the projector's
             // passes count.
-            if (!proj) return;
+            if (!proj || !count_candidates) return;
             for (std::uint32_t j = b; j < e; ++j) {
-              const std::uint32_t i = identity ? j : table_.items[j];
-              const Vec3& p = scene_.positions[i];
+              const Vec3& p = table_.pos[j];
               if (!whole && (p - centre).squaredNorm() > r2) continue;
-              stats.candidates += test(*proj, ps, p, scene_.normals[i]) ? 1 : 0;
+              stats.candidates += test(*proj, ps, p, table_.nrm[j]) ? 1 : 0;
             }
             return;
           }
           for (std::uint32_t j = b; j < e; ++j) {
             const std::uint32_t i = identity ? j : table_.items[j];
-            const Vec3& p = scene_.positions[i];
+            const Vec3& p = table_.pos[j];
             if (!whole && (p - centre).squaredNorm() > r2) continue;
-            const Vec3& n = scene_.normals[i];
+            const Vec3& n = table_.nrm[j];
             if (proj) {
               if (!test(*proj, ps, p, n)) continue;
               ++stats.candidates;
@@ -824,10 +840,10 @@ void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
 
 /// The cell table of some points, with its storage.
 struct MaskedTable {
-  std::vector<std::uint32_t> cells, start, items, slot;
+  SimulationScene::Impl::MaskedStorage storage;
   SimulationScene::Impl::CellTable table;
   MaskedTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
-      : table(impl.masked(mask, cells, start, items, slot)) {}
+      : table(impl.masked(mask, storage)) {}
 };
 
 /// The points a call simulates: all of them, the prepared subset, or the masked ones (a cell
