@@ -265,7 +265,7 @@ TEST_F(CavityBoxRefinement, RaceIsTheSameAsClimbingEveryStartOnItsOwnGain) {
       for (std::size_t i = 0; i < m; ++i) uncovered[i] = covered[i] ? 0 : 1;
       std::vector<Climb> race;
       for (int s = 0; s < starts && gain(order[s]) > 0; ++s) {
-        Climb k{want.views[order[s]], gain(order[s]), ro};
+        Climb k{want.views[order[s]], gain(order[s]), ro, {}};
         for (int q = 0; q < race_rounds && !done(k); ++q) round(k);
         race.push_back(std::move(k));
       }
