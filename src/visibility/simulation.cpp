@@ -258,6 +258,16 @@ struct SimulationScene::Impl {
     });
   }
 
+  /// Nearest and farthest squared distance from c to the box [lo, hi].
+  struct BoxReach {
+    double near2, far2;
+  };
+  static BoxReach box_reach(const Vec3& lo, const Vec3& hi, const Vec3& c) {
+    const Vec3 below = lo - c, above = c - hi;
+    return {below.cwiseMax(above).cwiseMax(0.0).squaredNorm(),
+            below.cwiseAbs().cwiseMax(above.cwiseAbs()).squaredNorm()};
+  }
+
   /// Calls visit(cell t, b, e, whole) for each cell of `table` that may hold points within
   /// radius of c, in order: its entries are [b, e) of the table; whole = every one of them is
   /// within the radius (else the visitor tests each point's squared distance against radius^2;
@@ -270,17 +280,14 @@ struct SimulationScene::Impl {
     const double r2_out = r2 * (1 + 1e-12), r2_in = r2 * (1 - 1e-12);
     const auto consider = [&](std::size_t u) {
       const std::uint32_t t = table.cells[u];
-      // Nearest and farthest squared distance from c to the cell's tight box.
-      const Vec3 below = box_lo[t] - c, above = c - box_hi[t];
-      const Vec3 near = below.cwiseMax(above).cwiseMax(0.0);
-      const Vec3 far = below.cwiseAbs().cwiseMax(above.cwiseAbs());
-      if (near.squaredNorm() > r2_out) return;
-      visit(t, table.start[u], table.start[u + 1], far.squaredNorm() < r2_in);
+      const BoxReach reach = box_reach(box_lo[t], box_hi[t], c);
+      if (reach.near2 > r2_out) return;
+      visit(t, table.start[u], table.start[u + 1], reach.far2 < r2_in);
     };
     // A small sphere on the scene's own table: only the grid rows its box spans (one cell wider
     // on every side, so that rounding cannot leave out a cell), each found by binary search in
-    // the keys; the same cells in the same (ascending) order as the whole list, which a large
-    // sphere (a view's frustum) walks instead.
+    // the keys; the same cells in the same (ascending) order as the whole list, which a larger
+    // sphere walks instead (a view's sphere goes by blocks: visit_blocks).
     if (table.items.empty() && c.allFinite()) {
       std::array<int, 3> lo{}, hi{};
       for (int a = 0; a < 3; ++a) {
@@ -312,22 +319,18 @@ struct SimulationScene::Impl {
     if (positions.empty() || !(radius >= 0.0)) return;
     const double r2 = radius * radius;
     const double r2_out = r2 * (1 + 1e-12), r2_in = r2 * (1 - 1e-12);
-    const auto near2 = [&](const Vec3& lo, const Vec3& hi) {
-      return (lo - c).cwiseMax(c - hi).cwiseMax(0.0).squaredNorm();
-    };
     const bool identity = table.slot.empty();
     for (std::size_t k = 0; k + 1 < blk_start.size(); ++k) {
-      if (near2(blk_lo[k], blk_hi[k]) > r2_out) continue;
+      if (box_reach(blk_lo[k], blk_hi[k], c).near2 > r2_out) continue;
       const auto side = classify(blk_lo[k], blk_hi[k]);
       if (side == decltype(side)::kOutside) continue;
       for (std::uint32_t q = blk_start[k]; q < blk_start[k + 1]; ++q) {
         const std::uint32_t t = blk_cells[q];
         const std::uint32_t u = identity ? t : table.slot[t];
         if (u == kNoSlot) continue;
-        const Vec3 below = box_lo[t] - c, above = c - box_hi[t];
-        if (below.cwiseMax(above).cwiseMax(0.0).squaredNorm() > r2_out) continue;
-        const Vec3 far = below.cwiseAbs().cwiseMax(above.cwiseAbs());
-        visit(t, table.start[u], table.start[u + 1], far.squaredNorm() < r2_in, side);
+        const BoxReach reach = box_reach(box_lo[t], box_hi[t], c);
+        if (reach.near2 > r2_out) continue;
+        visit(t, table.start[u], table.start[u + 1], reach.far2 < r2_in, side);
       }
     }
   }
