@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
 #include "sightline/core/random.hpp"
@@ -98,56 +100,102 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
   }
   const std::size_t per_point =
       std::accumulate(ring_count.begin(), ring_count.end(), std::size_t{0});
-  std::vector<Vec3> origins(m_sp * per_point), targets(m_sp * per_point), dirs(m_sp * per_point);
-  parallel_for(m_sp, options.threads, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      const std::uint32_t pi = out.sparse_points[i];
-      const Vec3& p = points.positions[pi];
-      const Vec3& n = points.normals[pi];
-      Vec3 t1, t2;
-      tangent_basis(n, t1, t2);
-      Rng prng(derive_seed(options.seed, 0x100000000ULL + pi));
-      const double twist = 2 * kPi * uniform01(prng);
-      std::size_t k = i * per_point;
-      for (std::size_t ring = 0; ring < ring_polar.size(); ++ring) {
-        const double sp = std::sin(ring_polar[ring]), cp = std::cos(ring_polar[ring]);
-        for (int j = 0; j < ring_count[ring]; ++j, ++k) {
-          const double az = twist + 2 * kPi * j / ring_count[ring];
-          const Vec3 d = cp * n + sp * (std::cos(az) * t1 + std::sin(az) * t2);
-          dirs[k] = d;
-          origins[k] = p + r_mid * d;
-          targets[k] = p;
+  st.axes_sampled = m_sp * per_point;
+  // Steps 2 and 3 run chunk by chunk of P_sp in parallel: a chunk's axes are generated, cast
+  // and the clear ones keyed in one pass (thread-local buffers); chunks keep axis order k.
+  const std::size_t points_per_chunk =
+      std::max<std::size_t>(1, 4096 / std::max<std::size_t>(1, per_point));
+  const std::size_t num_chunks = (m_sp + points_per_chunk - 1) / points_per_chunk;
+  struct ChunkBuffers {
+    std::vector<Vec3> origins, targets, dirs;
+    std::vector<std::uint8_t> hidden;
+  };
+  tbb::enumerable_thread_specific<ChunkBuffers> chunk_buffers;
+  std::vector<std::vector<Axis>> chunk_axes(num_chunks);
+  parallel_for(num_chunks, options.threads, [&](std::size_t b, std::size_t e) {
+    ChunkBuffers& buf = chunk_buffers.local();
+    for (std::size_t c = b; c < e; ++c) {
+      if (is_cancelled(options.cancel)) return;
+      const std::size_t lo = c * points_per_chunk, hi = std::min(m_sp, lo + points_per_chunk);
+      const std::size_t n = (hi - lo) * per_point;
+      buf.origins.resize(n);
+      buf.targets.resize(n);
+      buf.dirs.resize(n);
+      buf.hidden.assign(n, 0);
+      for (std::size_t i = lo; i < hi; ++i) {
+        const std::uint32_t pi = out.sparse_points[i];
+        const Vec3& p = points.positions[pi];
+        const Vec3& n_p = points.normals[pi];
+        Vec3 t1, t2;
+        tangent_basis(n_p, t1, t2);
+        Rng prng(derive_seed(options.seed, 0x100000000ULL + pi));
+        const double twist = 2 * kPi * uniform01(prng);
+        std::size_t k = (i - lo) * per_point;
+        for (std::size_t ring = 0; ring < ring_polar.size(); ++ring) {
+          const double sp = std::sin(ring_polar[ring]), cp = std::cos(ring_polar[ring]);
+          for (int j = 0; j < ring_count[ring]; ++j, ++k) {
+            const double az = twist + 2 * kPi * j / ring_count[ring];
+            const Vec3 d = cp * n_p + sp * (std::cos(az) * t1 + std::sin(az) * t2);
+            buf.dirs[k] = d;
+            buf.origins[k] = p + r_mid * d;
+            buf.targets[k] = p;
+          }
         }
+      }
+      caster.occluded(std::span<const Vec3>(buf.origins.data(), n),
+                      std::span<const Vec3>(buf.targets.data(), n),
+                      std::span<std::uint8_t>(buf.hidden.data(), n));
+      // 3. The clear axes, keyed for the hierarchical binning.
+      std::vector<Axis>& kept = chunk_axes[c];
+      for (std::size_t k = 0; k < n; ++k) {
+        if (buf.hidden[k]) continue;
+        kept.push_back(Axis{axis_key(buf.origins[k], buf.dirs[k], st.delta_d, st.delta_beta),
+                            static_cast<std::uint32_t>(lo + k / per_point), buf.origins[k],
+                            buf.dirs[k]});
       }
     }
   });
-  st.axes_sampled = origins.size();
-  std::vector<std::uint8_t> hidden(origins.size(), 0);
-  constexpr std::size_t kChunk = 4096;
-  parallel_for((origins.size() + kChunk - 1) / kChunk, options.threads,
-               [&](std::size_t b, std::size_t e) {
-                 for (std::size_t c = b; c < e; ++c) {
-                   if (is_cancelled(options.cancel)) return;
-                   const std::size_t lo = c * kChunk, hi = std::min(origins.size(), lo + kChunk);
-                   caster.occluded(std::span<const Vec3>(origins.data() + lo, hi - lo),
-                                   std::span<const Vec3>(targets.data() + lo, hi - lo),
-                                   std::span<std::uint8_t>(hidden.data() + lo, hi - lo));
-                 }
-               });
-
   throw_if_cancelled(options.cancel);
-  // 3. Hierarchical binning: sort the kept axes by (position, orientation, point).
-  std::vector<Axis> axes;
-  axes.reserve(origins.size());
-  for (std::size_t k = 0; k < origins.size(); ++k) {
-    if (hidden[k]) continue;
-    axes.push_back(Axis{axis_key(origins[k], dirs[k], st.delta_d, st.delta_beta),
-                        static_cast<std::uint32_t>(k / per_point), origins[k], dirs[k]});
-  }
+  std::vector<std::size_t> chunk_start(num_chunks + 1, 0);
+  for (std::size_t c = 0; c < num_chunks; ++c)
+    chunk_start[c + 1] = chunk_start[c] + chunk_axes[c].size();
+  std::vector<Axis> axes(chunk_start.back());
+  parallel_for(num_chunks, options.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      std::copy(chunk_axes[c].begin(), chunk_axes[c].end(),
+                axes.begin() + static_cast<std::ptrdiff_t>(chunk_start[c]));
+      std::vector<Axis>().swap(chunk_axes[c]);
+    }
+  });
   st.axes_kept = axes.size();
-  std::sort(axes.begin(), axes.end(), [](const Axis& a, const Axis& b) {
+  // Sort by (position, orientation, point). The sort moves small records (key, point, axis):
+  // std::sort's permutation depends only on the comparisons, so it is the one sorting the axes
+  // themselves gives.
+  struct SortKey {
+    AxisKey key;
+    std::uint32_t point, axis;
+  };
+  std::vector<SortKey> sorted(axes.size());
+  parallel_for(
+      axes.size(), options.threads,
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t a = b; a < e; ++a)
+          sorted[a] = SortKey{axes[a].key, axes[a].point, static_cast<std::uint32_t>(a)};
+      },
+      65536);
+  std::sort(sorted.begin(), sorted.end(), [](const SortKey& a, const SortKey& b) {
     return a.key != b.key ? a.key < b.key : a.point < b.point;
   });
+  {
+    std::vector<Axis> in_order(axes.size());
+    parallel_for(
+        axes.size(), options.threads,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t a = b; a < e; ++a) in_order[a] = axes[sorted[a].axis];
+        },
+        65536);
+    axes.swap(in_order);
+  }
 
   // 4. Centroids: one per run of equal keys; A'_sp columns in sorted order.
   std::vector<std::uint64_t> col_ptr{0};
@@ -181,32 +229,53 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
   // 5. Orientation adjacency inside each position bin, then A_sp = A'_sp x A_cams.
   if (options.extrapolate) {
     const double cos_beta = std::cos(st.delta_beta);
-    std::vector<std::uint64_t> adj_ptr{0};
-    std::vector<std::uint32_t> adj_rows;
-    for (std::size_t b = 0; b + 1 < out.block_ptr.size(); ++b) {
-      for (std::size_t j = out.block_ptr[b]; j < out.block_ptr[b + 1]; ++j) {
-        for (std::size_t i = out.block_ptr[b]; i < out.block_ptr[b + 1]; ++i) {
-          if (i == j || centroid_axis[i].dot(centroid_axis[j]) > cos_beta) {
-            adj_rows.push_back(static_cast<std::uint32_t>(i));
+    // Column j (a centroid of bin b) lists the centroids of bin b within delta_beta of its axis;
+    // the bins in parallel, each into its own rows, joined in order.
+    const std::size_t bins = out.block_ptr.size() - 1;
+    std::vector<std::vector<std::uint32_t>> bin_rows(bins);
+    std::vector<std::uint64_t> adj_ptr(nc + 1, 0);
+    parallel_for(
+        bins, options.threads,
+        [&](std::size_t b0, std::size_t b1) {
+          for (std::size_t b = b0; b < b1; ++b) {
+            for (std::size_t j = out.block_ptr[b]; j < out.block_ptr[b + 1]; ++j) {
+              const std::size_t before = bin_rows[b].size();
+              for (std::size_t i = out.block_ptr[b]; i < out.block_ptr[b + 1]; ++i) {
+                if (i == j || centroid_axis[i].dot(centroid_axis[j]) > cos_beta) {
+                  bin_rows[b].push_back(static_cast<std::uint32_t>(i));
+                }
+              }
+              adj_ptr[j + 1] = bin_rows[b].size() - before;
+            }
           }
-        }
-        adj_ptr.push_back(adj_rows.size());
-      }
+        },
+        64);
+    std::partial_sum(adj_ptr.begin(), adj_ptr.end(), adj_ptr.begin());
+    std::vector<std::uint32_t> adj_rows;
+    adj_rows.reserve(adj_ptr.back());
+    for (std::vector<std::uint32_t>& r : bin_rows) {
+      adj_rows.insert(adj_rows.end(), r.begin(), r.end());
+      std::vector<std::uint32_t>().swap(r);
     }
     const auto adjacency = VisibilityMatrix::from_csc(nc, std::move(adj_ptr), std::move(adj_rows));
-    out.extrapolated = boolean_product(out.binned, adjacency);
+    out.extrapolated = boolean_product(out.binned, adjacency, options.threads);
   } else {
     out.extrapolated = out.binned;
   }
   st.extrapolated_nnz = out.extrapolated.nnz();
 
   // 6. Viewpoints: origin r_C, optical axis -k_C, seeded random roll.
-  out.viewpoints.reserve(nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    Rng crng(derive_seed(options.seed, 0x200000000ULL + c));
-    out.viewpoints.push_back(
-        pose_looking_along(centroid_origin[c], -centroid_axis[c], 2 * kPi * uniform01(crng)));
-  }
+  out.viewpoints.resize(nc);
+  parallel_for(
+      nc, options.threads,
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+          Rng crng(derive_seed(options.seed, 0x200000000ULL + c));
+          out.viewpoints[c] =
+              pose_looking_along(centroid_origin[c], -centroid_axis[c], 2 * kPi * uniform01(crng));
+        }
+      },
+      1024);
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -49,8 +49,9 @@ struct SimulationScene::Impl {
   static constexpr double kPi = std::numbers::pi;
   // Per non-empty cell: a cone holding its points' normals (unit axis, half-angle in radians;
   // pi = no cone: normals that cancel out or are longer than unit) and its box's half diagonal.
+  // cone_cos / cone_sin: cos and sin of the half-angle; normal_min: the shortest normal's length.
   std::vector<Vec3> cone_axis;
-  std::vector<double> cone_half, box_radius;
+  std::vector<double> cone_half, cone_cos, cone_sin, normal_min, box_radius;
   std::vector<std::uint32_t> blk_cells, blk_start;
   std::vector<Vec3> blk_lo, blk_hi;
 
@@ -121,6 +122,9 @@ struct SimulationScene::Impl {
     const std::size_t cells = occ_key.size();
     cone_axis.assign(cells, Vec3::UnitZ());
     cone_half.assign(cells, kPi);
+    cone_cos.assign(cells, -1.0);
+    cone_sin.assign(cells, 0.0);
+    normal_min.assign(cells, 0.0);
     box_radius.resize(cells);
     for (std::size_t t = 0; t < cells; ++t) {
       box_radius[t] = 0.5 * (box_hi[t] - box_lo[t]).norm();
@@ -132,35 +136,71 @@ struct SimulationScene::Impl {
       }
       if (!unit || !(sum.norm() > 1e-6)) continue;
       const Vec3 axis = sum.normalized();
-      double half = 0.0;
+      double half = 0.0, shortest = 1.0;
       for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
         const double len = normals[i].norm();
         if (!(len > 0.5)) {  // a short normal fails incidence sooner, but keep the cone honest
           half = kPi;
           break;
         }
+        shortest = std::min(shortest, len);
         half = std::max(half, std::acos(std::clamp(axis.dot(normals[i]) / len, -1.0, 1.0)));
       }
       cone_axis[t] = axis;
       cone_half[t] = std::min(kPi, half + 1e-7);
+      cone_cos[t] = std::cos(cone_half[t]);
+      cone_sin[t] = std::sin(cone_half[t]);
+      normal_min[t] = cone_half[t] < kPi ? shortest : 0.0;
     }
   }
 
-  /// True when no point of non-empty cell t can face `origin` within theta_max: every angle
-  /// between a normal of the cell and the direction to the origin exceeds theta_max (by a margin
-  /// far above rounding), so every point fails check()'s incidence test.
-  /// cos_theta_max = cos(theta_max), for the quick answer of cells turned towards the origin.
-  [[nodiscard]] bool cell_faces_away(std::size_t t, const Vec3& origin, double theta_max,
+  /// What the normal cone of non-empty cell t tells about its points seen from `origin`, by
+  /// angles bounded through the triangle inequality (the angle between a point's normal and the
+  /// direction to the origin is within half + spread of the angle between the cone's axis and the
+  /// direction from the box's centre, spread = asin(box radius / distance)), computed with sines
+  /// and cosines only (no inverse trigonometry per cell and view).
+  struct CellSight {
+    /// No point can face `origin` within theta_max: every angle between a normal of the cell and
+    /// the direction to the origin exceeds theta_max by a margin far above rounding, so every
+    /// point fails check()'s incidence test.
+    bool faces_away = false;
+    /// min_cos > 0: every point's incidence cosine as check() computes it (-n.(p - o) / |p - o|,
+    /// with the normal's own length) is at least min_cos, and its distance to the origin at most
+    /// max_distance (margins far above rounding). min_cos <= 0: no such bound.
+    double min_cos = 0.0, max_distance = 0.0;
+  };
+  [[nodiscard]] CellSight cell_sight(std::size_t t, const Vec3& origin,
                                      double cos_theta_max) const {
-    if (cone_half[t] >= kPi) return false;
+    CellSight out;
+    if (cone_half[t] >= kPi) return out;
     const Vec3 v = origin - 0.5 * (box_lo[t] + box_hi[t]);
     const double dist = v.norm();
-    if (!(dist > 2.0 * box_radius[t])) return false;
-    const double cos_toward = cone_axis[t].dot(v) / dist;
-    if (cos_toward >= cos_theta_max) return false;  // the axis faces the origin within theta_max
-    const double toward = std::acos(std::max(cos_toward, -1.0));
-    const double spread = std::asin(box_radius[t] / dist);
-    return toward - cone_half[t] - spread > theta_max + 1e-6;
+    if (!(dist > 2.0 * box_radius[t])) return out;                        // spread below 30 deg
+    const double ct = std::clamp(cone_axis[t].dot(v) / dist, -1.0, 1.0);  // cos(toward)
+    const double st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+    const double ss = box_radius[t] / dist, cs = std::sqrt(1.0 - ss * ss);  // spread
+    const double ch = cone_cos[t], sh = cone_sin[t];
+    // The sines near 0 lose up to 1e-8 rad to rounding (sqrt of 1 - c^2): margins of 1e-6 in
+    // the cosines are far above it.
+    constexpr double kMargin = 1e-6;
+    if (ct < cos_theta_max) {
+      // Fails: toward - half - spread > theta_max. D1 = toward - half lies in (-pi, pi], its sine
+      // is positive iff D1 is in (0, pi); D = D1 - spread lies in (-pi/6, pi) likewise.
+      const double s1 = st * ch - ct * sh, c1 = ct * ch + st * sh;
+      if (s1 > 0.0) {
+        const double sd = s1 * cs - c1 * ss, cd = c1 * cs + s1 * ss;
+        out.faces_away = sd > 0.0 && cd < cos_theta_max - kMargin;
+      }
+      return out;
+    }
+    // Passes: toward + half + spread < 90 deg (toward and half below 90 deg, so toward + half
+    // lies in [0, pi) and B = toward + half + spread in [0, 7 pi / 6): cos B > 0 puts B below 90).
+    if (!(ct > 0.0 && ch > 0.0)) return out;
+    const double c1 = ct * ch - st * sh, s1 = st * ch + ct * sh;
+    const double cb = c1 * cs - s1 * ss;
+    out.min_cos = normal_min[t] * cb - kMargin;
+    out.max_distance = (dist + box_radius[t]) * (1.0 + 1e-12);
+    return out;
   }
 
   void build_blocks() {
@@ -521,7 +561,16 @@ class ViewSimulator {
     // device's frustum first: a cell outside a device fails it without a test per point, a cell
     // inside it skips the frustum part of the test (same answers as check(): the box test keeps
     // a margin far above rounding).
+    // Then each cell's normal cone, seen from each device: a cell turned away from a device fails
+    // it whole, and a cell inside a device's frustum whose every point is seen within theta_max
+    // at a fine enough resolution passes it whole (again with margins far above rounding).
     using Side = PreparedDevice::BoxSide;
+    enum class Fate : std::uint8_t {
+      kFail,    // every point fails the device
+      kPass,    // every point passes it
+      kBeyond,  // inside its frustum: the incidence and resolution tests decide
+      kCheck,   // check() decides
+    };
     constexpr std::uint32_t kClassifyFrom = 4;
     const bool any = scanner_.fusion == CameraFusion::kAny;
     const bool identity = table_.items.empty();
@@ -530,17 +579,35 @@ class ViewSimulator {
     const double cos_theta_max = std::cos(spec_.theta_max);
     buf.alive.clear();
     buf.pass.clear();
-    std::array<Side, 8> side_small{};
-    std::vector<Side> side_big;
-    Side* side = side_small.data();
-    if (nc > side_small.size()) {
-      side_big.resize(nc);
-      side = side_big.data();
+    std::array<Fate, 8> fate_small{};
+    std::vector<Fate> fate_big;
+    Fate* fate = fate_small.data();
+    if (nc > fate_small.size()) {
+      fate_big.resize(nc);
+      fate = fate_big.data();
     }
-    const auto test = [](const PreparedDevice& dev, Side s, const Vec3& p, const Vec3& n) {
-      if (s == Side::kOutside) return false;
-      return (s == Side::kInside ? dev.check_inside_frustum(p, n) : dev.check(p, n)) ==
-             PointCheck::kVisible;
+    const auto test = [](const PreparedDevice& dev, Fate f, const Vec3& p, const Vec3& n) {
+      switch (f) {
+        case Fate::kFail:
+          return false;
+        case Fate::kPass:
+          return true;
+        case Fate::kBeyond:
+          return dev.check_inside_frustum(p, n) == PointCheck::kVisible;
+        case Fate::kCheck:
+          break;
+      }
+      return dev.check(p, n) == PointCheck::kVisible;
+    };
+    // The fate of cell t for `dev` given its frustum side, from the cone seen from its origin.
+    const auto fate_of = [&](const PreparedDevice& dev, std::size_t t, Side side) {
+      if (side == Side::kOutside) return Fate::kFail;
+      const auto sight = scene_.cell_sight(t, dev.origin(), cos_theta_max);
+      if (sight.faces_away) return Fate::kFail;
+      if (side == Side::kPartial) return Fate::kCheck;
+      return sight.min_cos > 0.0 && dev.passes_beyond_frustum(sight.max_distance, sight.min_cos)
+                 ? Fate::kPass
+                 : Fate::kBeyond;
     };
     // Blocks of cells outside the projector's frustum are skipped whole (without a projector,
     // blocks are not classified).
@@ -550,22 +617,21 @@ class ViewSimulator {
     scene_.visit_blocks(
         table_, centre, sphere_.radius, classify_block,
         [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole, Side block_side) {
-          // Cells whose normals all turn from the projector fail it whole.
-          if (proj && scene_.cell_faces_away(t, proj->origin(), spec_.theta_max, cos_theta_max))
-            return;
           // A cell of a few points is cheaper to test point by point (same answers either way).
           const bool classify = e - b >= kClassifyFrom;
           const Vec3& lo = scene_.box_lo[t];
           const Vec3& hi = scene_.box_hi[t];
-          const Side ps = !proj                         ? Side::kPartial
-                          : block_side == Side::kInside ? Side::kInside
-                          : classify                    ? proj->classify_box(lo, hi)
-                                                        : Side::kPartial;
-          if (ps == Side::kOutside) return;  // the projector fails every point (nothing counted)
-          std::size_t out = 0;
+          const Fate pf = !proj ? Fate::kPass
+                                : fate_of(*proj, t,
+                                          block_side == Side::kInside ? Side::kInside
+                                          : classify                  ? proj->classify_box(lo, hi)
+                                                                      : Side::kPartial);
+          if (pf == Fate::kFail) return;  // the projector fails every point (nothing counted)
+          std::size_t out = 0, passed = 0;
           for (std::size_t c = 0; c < nc; ++c) {
-            side[c] = classify ? cams[c].classify_box(lo, hi) : Side::kPartial;
-            out += side[c] == Side::kOutside ? 1 : 0;
+            fate[c] = fate_of(cams[c], t, classify ? cams[c].classify_box(lo, hi) : Side::kPartial);
+            out += fate[c] == Fate::kFail ? 1 : 0;
+            passed += fate[c] == Fate::kPass ? 1 : 0;
           }
           if (out == nc) {
             // Every camera fails every point: none is alive, only the projector's
@@ -574,8 +640,19 @@ class ViewSimulator {
             for (std::uint32_t j = b; j < e; ++j) {
               const Vec3& p = table_.pos[j];
               if (!whole && (p - centre).squaredNorm() > r2) continue;
-              stats.candidates += test(*proj, ps, p, table_.nrm[j]) ? 1 : 0;
+              stats.candidates += test(*proj, pf, p, table_.nrm[j]) ? 1 : 0;
             }
+            return;
+          }
+          if (pf == Fate::kPass && passed == nc) {  // every point passes every device
+            const std::size_t before = buf.alive.size();
+            for (std::uint32_t j = b; j < e; ++j) {
+              if (!whole && (table_.pos[j] - centre).squaredNorm() > r2) continue;
+              buf.alive.push_back(identity ? j : table_.items[j]);
+            }
+            const std::size_t added = buf.alive.size() - before;
+            stats.candidates += added * (nc + (proj ? 1 : 0));
+            buf.pass.resize(buf.pass.size() + added * nc, 1);
             return;
           }
           for (std::uint32_t j = b; j < e; ++j) {
@@ -584,12 +661,12 @@ class ViewSimulator {
             if (!whole && (p - centre).squaredNorm() > r2) continue;
             const Vec3& n = table_.nrm[j];
             if (proj) {
-              if (!test(*proj, ps, p, n)) continue;
+              if (!test(*proj, pf, p, n)) continue;
               ++stats.candidates;
             }
             std::size_t ok = 0;
             for (std::size_t c = 0; c < nc; ++c) {
-              const bool v = test(cams[c], side[c], p, n);
+              const bool v = test(cams[c], fate[c], p, n);
               buf.pass.push_back(v ? 1 : 0);
               ok += v ? 1 : 0;
             }

@@ -1,10 +1,13 @@
 #include "sightline/visibility/visibility_matrix.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "sightline/core/error.hpp"
+#include "sightline/core/parallel.hpp"
 
 namespace sightline {
 
@@ -225,51 +228,71 @@ std::vector<std::uint8_t> VisibilityMatrix::to_dense() const {
   return dense;
 }
 
-VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatrix& b) {
+VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatrix& b,
+                                 int threads) {
   if (b.num_points() != a.num_views()) {
     fail("boolean_product: A is " + std::to_string(a.num_points()) + " x " +
          std::to_string(a.num_views()) + " but B has " + std::to_string(b.num_points()) + " rows");
   }
   const std::size_t m = a.num_points();
   const std::size_t k = b.num_views();
-  // stamp[r] == j + 1 marks row r as already in output column j, so the array is never cleared.
-  std::vector<std::uint64_t> stamp(m, 0);
-  std::vector<std::uint64_t> col_ptr;
-  col_ptr.reserve(k + 1);
-  col_ptr.push_back(0);
-  std::vector<std::uint32_t> rows;
-  std::vector<std::uint32_t> scratch;
-  for (std::size_t j = 0; j < k; ++j) {
-    const auto sel = b.column(j);
-    // One selected column is already sorted: copy it.
-    if (sel.size() == 1) {
-      const auto col = a.column(sel[0]);
-      rows.insert(rows.end(), col.begin(), col.end());
-      col_ptr.push_back(rows.size());
-      continue;
-    }
-    scratch.clear();
-    const std::uint64_t mark = j + 1;
-    for (std::uint32_t l : sel) {
-      for (std::uint32_t r : a.column(l)) {
-        if (stamp[r] != mark) {
-          stamp[r] = mark;
-          scratch.push_back(r);
+  // Pieces of kPiece output columns, each into its own rows (in parallel), then joined in order.
+  // stamp[r] == j + 1 marks row r as already in output column j, so a thread's array is never
+  // cleared (column numbers are unique across the pieces).
+  constexpr std::size_t kPiece = 256;
+  const std::size_t pieces = (k + kPiece - 1) / kPiece;
+  std::vector<std::vector<std::uint32_t>> piece_rows(pieces);
+  std::vector<std::uint64_t> counts(k, 0);  // column sizes
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> stamps;
+  parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
+    std::vector<std::uint64_t>& stamp = stamps.local();
+    if (stamp.size() != m) stamp.assign(m, 0);
+    std::vector<std::uint32_t> scratch;
+    for (std::size_t piece = p0; piece < p1; ++piece) {
+      std::vector<std::uint32_t>& rows = piece_rows[piece];
+      for (std::size_t j = piece * kPiece; j < std::min(k, (piece + 1) * kPiece); ++j) {
+        const std::size_t before = rows.size();
+        const auto sel = b.column(j);
+        if (sel.size() == 1) {  // one selected column is already sorted: copy it
+          const auto col = a.column(sel[0]);
+          rows.insert(rows.end(), col.begin(), col.end());
+          counts[j] = rows.size() - before;
+          continue;
         }
+        scratch.clear();
+        const std::uint64_t mark = j + 1;
+        for (std::uint32_t l : sel) {
+          for (std::uint32_t r : a.column(l)) {
+            if (stamp[r] != mark) {
+              stamp[r] = mark;
+              scratch.push_back(r);
+            }
+          }
+        }
+        // Sorting costs c log c; a scan of the markers costs m: take the cheaper.
+        const double c = static_cast<double>(scratch.size());
+        if (c * std::log2(c + 2.0) < static_cast<double>(m)) {
+          std::sort(scratch.begin(), scratch.end());
+          rows.insert(rows.end(), scratch.begin(), scratch.end());
+        } else {
+          for (std::size_t r = 0; r < m; ++r) {
+            if (stamp[r] == mark) rows.push_back(static_cast<std::uint32_t>(r));
+          }
+        }
+        counts[j] = rows.size() - before;
       }
     }
-    // Sorting costs c log c; a scan of the markers costs m: take the cheaper.
-    const double c = static_cast<double>(scratch.size());
-    if (c * std::log2(c + 2.0) < static_cast<double>(m)) {
-      std::sort(scratch.begin(), scratch.end());
-      rows.insert(rows.end(), scratch.begin(), scratch.end());
-    } else {
-      for (std::size_t r = 0; r < m; ++r) {
-        if (stamp[r] == mark) rows.push_back(static_cast<std::uint32_t>(r));
-      }
+  });
+  std::vector<std::uint64_t> col_ptr(k + 1, 0);
+  for (std::size_t j = 0; j < k; ++j) col_ptr[j + 1] = col_ptr[j] + counts[j];
+  std::vector<std::uint32_t> rows(col_ptr.back());
+  parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
+    for (std::size_t piece = p0; piece < p1; ++piece) {
+      std::copy(piece_rows[piece].begin(), piece_rows[piece].end(),
+                rows.begin() + static_cast<std::ptrdiff_t>(col_ptr[piece * kPiece]));
+      std::vector<std::uint32_t>().swap(piece_rows[piece]);
     }
-    col_ptr.push_back(rows.size());
-  }
+  });
   // The result satisfies the invariant by construction; from_csc re-checks it (linear cost).
   return VisibilityMatrix::from_csc(m, std::move(col_ptr), std::move(rows));
 }

@@ -172,21 +172,30 @@ TEST(SparseVisibility, ExtrapolationEqualsBruteForceBlockProduct) {
 TEST(SparseVisibility, SameSeedSamePlanAnyThreads) {
   const TriangleMesh sphere = shapes::sphere(0.05, 3);
   SamplingOptions so;
-  so.delta_max = 0.004;
+  so.delta_max = 0.0015;
   const SurfacePoints pts = sample_surface(sphere, so).points;
   const auto caster = make_embree_caster(sphere);
   SparseVisibilityOptions o;
   o.seed = 11;
   o.threads = 1;
   const auto a = build_sparse_visibility(pts, *caster, ScannerModel::gocator3520(), {}, o);
-  o.threads = 2;
-  const auto b = build_sparse_visibility(pts, *caster, ScannerModel::gocator3520(), {}, o);
-  EXPECT_EQ(a.sparse_points, b.sparse_points);
-  EXPECT_EQ(a.extrapolated, b.extrapolated);
-  ASSERT_EQ(a.viewpoints.size(), b.viewpoints.size());
-  for (std::size_t j = 0; j < a.viewpoints.size(); ++j) {
-    EXPECT_EQ(a.viewpoints[j].position, b.viewpoints[j].position);
+  // The axes are generated, cast and keyed in chunks of P_sp on several threads: more than one
+  // chunk here, and every thread count gives the same matrices and poses bit for bit.
+  ASSERT_GT(a.stats.axes_sampled, 2 * 4096u);
+  for (int threads : {2, 4}) {
+    o.threads = threads;
+    const auto b = build_sparse_visibility(pts, *caster, ScannerModel::gocator3520(), {}, o);
+    EXPECT_EQ(a.sparse_points, b.sparse_points);
+    EXPECT_EQ(a.binned, b.binned);
+    EXPECT_EQ(a.extrapolated, b.extrapolated);
+    EXPECT_EQ(a.block_ptr, b.block_ptr);
+    ASSERT_EQ(a.viewpoints.size(), b.viewpoints.size());
+    for (std::size_t j = 0; j < a.viewpoints.size(); ++j) {
+      EXPECT_EQ(a.viewpoints[j].position, b.viewpoints[j].position);
+      EXPECT_EQ(a.viewpoints[j].rotation(), b.viewpoints[j].rotation());
+    }
   }
+  o.threads = 1;
   o.seed = 12;
   const auto c = build_sparse_visibility(pts, *caster, ScannerModel::gocator3520(), {}, o);
   EXPECT_NE(a.sparse_points, c.sparse_points);

@@ -639,72 +639,81 @@ TEST(Simulation, BestViewOnAConvexPartCastsOneBatch) {
 
 TEST(Simulation, CulledCellsAgreeWithPointByPointChecks) {
   // The simulation skips whole blocks and cells (outside the projector's frustum, or with every
-  // normal turned from it) and classifies cells against each device; none of it may change an
-  // answer or a count. Reference: every point checked on its own (PreparedDevice::check), line of
+  // normal turned from a device), passes whole cells (inside a device's frustum with every normal
+  // facing it within theta_max at a fine enough resolution) and classifies cells against each
+  // device; none of it may change an answer or a count. Reference: every point checked on its own (PreparedDevice::check), line of
   // sight by the brute-force caster, on a sphere (smooth normals: tight cones, half of them
   // turned away), a cup and a box with a cavity, from views at every distance of the depth of
   // field and grazing ones.
   const ScannerModel g = ScannerModel::gocator3520();
-  const MeasurementSpec spec = default_spec();
-  std::uint64_t state = 12345;
-  const auto uniform = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return double(state >> 11) * 0x1.0p-53;
-  };
-  for (const TriangleMesh& mesh : {shapes::sphere(0.08, 4), shapes::cup(0.05, 0.06, 0.003, 32),
-                                   shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07)}) {
-    const SurfacePoints pts = sample(mesh, 2.5e-3);
-    const auto brute = make_brute_force_caster(mesh);
-    const SimulationScene scene(pts, *brute);
-    std::vector<Pose> views;
-    for (int k = 0; k < 24; ++k) {
-      const double az = 2 * kPi * uniform(), el = std::asin(2 * uniform() - 1);
-      const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      const Vec3 aim = 0.04 * Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
-      const double dist = 0.25 + 0.25 * uniform();
-      const Vec3 up = Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
-      views.push_back(look(aim + dist * d,
-                           (aim - (aim + dist * d)).normalized() + 0.3 * (up - up.dot(d) * d), up));
-    }
-    SimulationOptions o;
-    o.spec = spec;
-    const SimulationResult got = simulate_views(scene, g, views, o);
-    std::size_t candidates = 0, measured = 0;
-    for (std::size_t j = 0; j < views.size(); ++j) {
-      const PreparedDevice proj(g.projector->frustum, views[j] * g.projector->pose, spec);
-      std::vector<PreparedDevice> cams;
-      for (const Device& c : g.cameras) cams.emplace_back(c.frustum, views[j] * c.pose, spec);
-      std::vector<std::uint32_t> want;
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        const Vec3& p = pts.positions[i];
-        const Vec3& n = pts.normals[i];
-        if (proj.check(p, n) != PointCheck::kVisible) continue;
-        ++candidates;
-        bool seen = false;
-        for (const PreparedDevice& c : cams) {
-          if (c.check(p, n) != PointCheck::kVisible) continue;
-          ++candidates;
-          const auto clear = [&](const Vec3& from) {
-            std::uint8_t hidden = 0;
-            brute->occluded(from, std::span(&p, 1), std::span(&hidden, 1));
-            return hidden == 0;
-          };
-          seen = seen || clear(c.origin());
-        }
-        const auto hidden_from_projector = [&] {
-          std::uint8_t hidden = 0;
-          brute->occluded(proj.origin(), std::span(&p, 1), std::span(&hidden, 1));
-          return hidden != 0;
-        };
-        if (seen && !hidden_from_projector()) want.push_back(std::uint32_t(i));
+  // The default spec, and one whose resolution limit falls inside the depth of field (so cells
+  // near it cannot pass whole: the resolution bound must hold).
+  double dphi = g.projector->frustum.angular_resolution();
+  for (const Device& c : g.cameras) dphi = std::max(dphi, c.frustum.angular_resolution());
+  MeasurementSpec tight = default_spec();
+  tight.delta_max = 0.36 * dphi;
+  for (const MeasurementSpec& spec : {default_spec(), tight}) {
+    std::uint64_t state = 12345;
+    const auto uniform = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return double(state >> 11) * 0x1.0p-53;
+    };
+    for (const TriangleMesh& mesh : {shapes::sphere(0.08, 4), shapes::cup(0.05, 0.06, 0.003, 32),
+                                     shapes::box_with_cavity(Vec3(0.16, 0.12, 0.1), 0.05, 0.07)}) {
+      const SurfacePoints pts = sample(mesh, 2.5e-3);
+      const auto brute = make_brute_force_caster(mesh);
+      const SimulationScene scene(pts, *brute);
+      std::vector<Pose> views;
+      for (int k = 0; k < 24; ++k) {
+        const double az = 2 * kPi * uniform(), el = std::asin(2 * uniform() - 1);
+        const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const Vec3 aim = 0.04 * Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+        const double dist = 0.25 + 0.25 * uniform();
+        const Vec3 up = Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+        views.push_back(look(aim + dist * d,
+                             (aim - (aim + dist * d)).normalized() + 0.3 * (up - up.dot(d) * d),
+                             up));
       }
-      measured += want.size();
-      const auto col = got.visibility.column(j);
-      EXPECT_TRUE(std::equal(col.begin(), col.end(), want.begin(), want.end()))
-          << "view " << j << ": " << col.size() << " measured, reference " << want.size();
+      SimulationOptions o;
+      o.spec = spec;
+      const SimulationResult got = simulate_views(scene, g, views, o);
+      std::size_t candidates = 0, measured = 0;
+      for (std::size_t j = 0; j < views.size(); ++j) {
+        const PreparedDevice proj(g.projector->frustum, views[j] * g.projector->pose, spec);
+        std::vector<PreparedDevice> cams;
+        for (const Device& c : g.cameras) cams.emplace_back(c.frustum, views[j] * c.pose, spec);
+        std::vector<std::uint32_t> want;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+          const Vec3& p = pts.positions[i];
+          const Vec3& n = pts.normals[i];
+          if (proj.check(p, n) != PointCheck::kVisible) continue;
+          ++candidates;
+          bool seen = false;
+          for (const PreparedDevice& c : cams) {
+            if (c.check(p, n) != PointCheck::kVisible) continue;
+            ++candidates;
+            const auto clear = [&](const Vec3& from) {
+              std::uint8_t hidden = 0;
+              brute->occluded(from, std::span(&p, 1), std::span(&hidden, 1));
+              return hidden == 0;
+            };
+            seen = seen || clear(c.origin());
+          }
+          const auto hidden_from_projector = [&] {
+            std::uint8_t hidden = 0;
+            brute->occluded(proj.origin(), std::span(&p, 1), std::span(&hidden, 1));
+            return hidden != 0;
+          };
+          if (seen && !hidden_from_projector()) want.push_back(std::uint32_t(i));
+        }
+        measured += want.size();
+        const auto col = got.visibility.column(j);
+        EXPECT_TRUE(std::equal(col.begin(), col.end(), want.begin(), want.end()))
+            << "view " << j << ": " << col.size() << " measured, reference " << want.size();
+      }
+      EXPECT_EQ(got.candidates, candidates);
+      EXPECT_GT(measured, 10 * views.size()) << "too few measured points to test anything";
     }
-    EXPECT_EQ(got.candidates, candidates);
-    EXPECT_GT(measured, 10 * views.size()) << "too few measured points to test anything";
   }
 }
 

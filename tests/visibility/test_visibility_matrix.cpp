@@ -262,6 +262,27 @@ TEST(BooleanProduct, MatchesDenseOnRandomInputs) {
   }
 }
 
+TEST(BooleanProduct, ManyColumnsInParallelMatchDense) {
+  // More output columns than one parallel piece (256), mixed densities per column, so the
+  // pieces' join and the per-thread markers are exercised; every thread count gives C exactly.
+  Rng rng(11);
+  const std::size_t m = 300, n = 60, k = 900;
+  const Dense a = random_dense(rng, m, n, 0.1);
+  Dense b(n * k, 0);
+  for (std::size_t j = 0; j < k; ++j) {
+    const double density = j % 3 == 0 ? 0.02 : (j % 3 == 1 ? 0.2 : 0.9);
+    for (std::size_t l = 0; l < n; ++l) b[j * n + l] = uniform01(rng) < density ? 1 : 0;
+  }
+  const auto am = VisibilityMatrix::from_dense(m, n, a);
+  const auto bm = VisibilityMatrix::from_dense(n, k, b);
+  const Dense expected = dense_product(a, b, m, n, k);
+  for (int threads : {1, 2, 4, 0}) {
+    const auto c = boolean_product(am, bm, threads);
+    EXPECT_EQ(c.validate(), "") << threads << " threads";
+    EXPECT_EQ(c.to_dense(), expected) << threads << " threads";
+  }
+}
+
 TEST(BooleanProduct, RejectsSizeMismatch) {
   const auto a = VisibilityMatrix::from_dense(3, 2, Dense(6, 1));
   const auto b = VisibilityMatrix::from_dense(3, 2, Dense(6, 1));

@@ -144,6 +144,14 @@ class PreparedDevice {
   enum class BoxSide { kOutside, kInside, kPartial };
   [[nodiscard]] BoxSide classify_box(const Vec3& lo, const Vec3& hi, double margin = 1e-9) const;
 
+  /// True when check_inside_frustum() passes every point p with normal n for which
+  /// |p - origin| <= max_distance and -n.(p - origin) / |p - origin| >= min_cos (a cell's bounds):
+  /// its incidence and resolution tests then hold by a margin far above rounding.
+  [[nodiscard]] bool passes_beyond_frustum(double max_distance, double min_cos) const {
+    return min_cos > cos_theta_max_ * (1.0 + 1e-9) + 1e-12 &&
+           max_distance * dphi_ < delta_max_ * min_cos * (1.0 - 1e-9);
+  }
+
  private:
   [[nodiscard]] PointCheck check_beyond_frustum(const Vec3& d, const Vec3& n) const {
     // Back faces, and faces far past theta_max, fail before the square root and the division:

@@ -65,6 +65,8 @@ class VisibilityMatrix {
 
 /// Boolean product C = A x B with A (m x n) and B (n x k) binary: c_ij = OR_l a_il AND b_lj.
 /// B is given in CSC form with num_points() == A.num_views(). Throws on a size mismatch.
-VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatrix& b);
+/// threads: worker threads for the columns (0 = all); the result does not depend on it.
+VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatrix& b,
+                                 int threads = 1);
 
 }  // namespace sightline
