@@ -278,7 +278,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     const std::size_t starts = ranked.size();
     ++st.steps;
     for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
-    const PointSubset step_points(scene, uncovered);  // every round of the step scores these
+    const PointSubset step_points(scene, uncovered, options.threads);  // scored by every round
     masked.subset = &step_points;
 
     // A race: each start climbs race_rounds rounds; the leader (largest gain, ties: the better

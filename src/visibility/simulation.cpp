@@ -257,27 +257,57 @@ struct SimulationScene::Impl {
     std::vector<std::uint32_t> cells, start, items, slot;
     std::vector<Vec3> pos, nrm;
   };
-  /// The cell table of the points with mask[original index] != 0, into the given storage.
-  CellTable masked(std::span<const std::uint8_t> mask, MaskedStorage& out) const {
-    out.cells.clear();
-    out.start.assign(1, 0);
-    out.items.clear();
-    out.slot.assign(occ_key.size(), kNoSlot);
-    for (std::size_t t = 0; t + 1 < occ_start.size(); ++t) {
-      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
-        if (mask[original[i]]) out.items.push_back(i);
+  /// The cell table of the points with mask[original index] != 0, into the given storage; pieces
+  /// of cells are counted, then filled, in parallel (the table does not depend on `threads`).
+  CellTable masked(std::span<const std::uint8_t> mask, MaskedStorage& out, int threads) const {
+    const std::size_t cells = occ_key.size();
+    constexpr std::size_t kPiece = 1024;  // cells
+    const std::size_t pieces = (cells + kPiece - 1) / kPiece;
+    std::vector<std::uint32_t> piece_items(pieces + 1, 0), piece_cells(pieces + 1, 0);
+    parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
+      for (std::size_t p = p0; p < p1; ++p) {
+        std::uint32_t items = 0, used = 0;
+        for (std::size_t t = p * kPiece; t < std::min(cells, (p + 1) * kPiece); ++t) {
+          const std::uint32_t before = items;
+          for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i)
+            items += mask[original[i]] ? 1 : 0;
+          used += items > before ? 1 : 0;
+        }
+        piece_items[p + 1] = items;
+        piece_cells[p + 1] = used;
       }
-      if (out.items.size() == out.start.back()) continue;
-      out.slot[t] = static_cast<std::uint32_t>(out.cells.size());
-      out.cells.push_back(static_cast<std::uint32_t>(t));
-      out.start.push_back(static_cast<std::uint32_t>(out.items.size()));
-    }
-    out.pos.resize(out.items.size());
-    out.nrm.resize(out.items.size());
-    for (std::size_t j = 0; j < out.items.size(); ++j) {
-      out.pos[j] = positions[out.items[j]];
-      out.nrm[j] = normals[out.items[j]];
-    }
+    });
+    std::partial_sum(piece_items.begin(), piece_items.end(), piece_items.begin());
+    std::partial_sum(piece_cells.begin(), piece_cells.end(), piece_cells.begin());
+    out.items.resize(piece_items.back());
+    out.pos.resize(piece_items.back());
+    out.nrm.resize(piece_items.back());
+    out.cells.resize(piece_cells.back());
+    out.start.resize(piece_cells.back() + 1);
+    out.start[0] = 0;
+    out.slot.resize(cells);
+    parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
+      for (std::size_t p = p0; p < p1; ++p) {
+        std::uint32_t item = piece_items[p], cell = piece_cells[p];
+        for (std::size_t t = p * kPiece; t < std::min(cells, (p + 1) * kPiece); ++t) {
+          const std::uint32_t before = item;
+          for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
+            if (!mask[original[i]]) continue;
+            out.items[item] = i;
+            out.pos[item] = positions[i];
+            out.nrm[item] = normals[i];
+            ++item;
+          }
+          if (item == before) {
+            out.slot[t] = kNoSlot;
+            continue;
+          }
+          out.slot[t] = cell;
+          out.cells[cell] = static_cast<std::uint32_t>(t);
+          out.start[++cell] = item;
+        }
+      }
+    });
     return {out.cells, out.start, out.items, out.slot, out.pos, out.nrm};
   }
 
@@ -922,8 +952,8 @@ void check_inputs(const SimulationScene& scene, const ScannerModel& scanner,
 struct MaskedTable {
   SimulationScene::Impl::MaskedStorage storage;
   SimulationScene::Impl::CellTable table;
-  MaskedTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask)
-      : table(impl.masked(mask, storage)) {}
+  MaskedTable(const SimulationScene::Impl& impl, std::span<const std::uint8_t> mask, int threads)
+      : table(impl.masked(mask, storage, threads)) {}
 };
 
 /// The points a call simulates: all of them, the prepared subset, or the masked ones (a cell
@@ -940,13 +970,14 @@ struct PointSubset::Impl {
   MaskedTable masked;
 };
 
-PointSubset::PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask)
+PointSubset::PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask,
+                         int threads)
     : scene_(&scene) {
   if (mask.size() != scene.points().size()) {
     throw Error("point subset: the mask has " + std::to_string(mask.size()) + " entries for " +
                 std::to_string(scene.points().size()) + " points");
   }
-  impl_ = std::make_unique<Impl>(Impl{MaskedTable(scene.impl(), mask)});
+  impl_ = std::make_unique<Impl>(Impl{MaskedTable(scene.impl(), mask, threads)});
 }
 PointSubset::~PointSubset() = default;
 PointSubset::PointSubset(PointSubset&&) noexcept = default;
@@ -960,7 +991,7 @@ PointTable::PointTable(const SimulationScene::Impl& impl, const SimulationOption
   } else if (options.point_mask.empty()) {
     table = impl.all_points();
   } else {
-    table = own.emplace(impl, options.point_mask).table;
+    table = own.emplace(impl, options.point_mask, options.threads).table;
   }
 }
 

@@ -49,7 +49,7 @@ TEST(Refinement, PerturbationsAreShiftsRollsAndTiltsOfTheView) {
 }
 
 TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
-  const test_data::Part tp = test_data::make_part(shapes::cup(0.06, 0.12, 0.004, 32), 0.003);
+  const test_data::Part tp = test_data::make_part(shapes::cup(0.06, 0.12, 0.004, 32), 0.0015);
   const SurfacePoints& pts = tp.points;
   const SimulationScene scene(pts, *tp.caster);
   const ScannerModel scanner = ScannerModel::gocator3520();
@@ -83,6 +83,20 @@ TEST(Refinement, MaskedSimulationIsTheFullOneRestricted) {
   EXPECT_EQ(bm.index, bp.index);
   EXPECT_EQ(bm.column, bp.column);
   EXPECT_EQ(bm.rays_cast, bp.rays_cast);
+  // Masked tables are prepared in pieces of cells on several threads: the same on any number.
+  ASSERT_GT(pts.size(), 25000u);  // about 16 points per cell: more than one piece of 1024 cells
+  for (int threads : {1, 4}) {
+    const PointSubset threaded(scene, mask, threads);
+    SimulationOptions t;
+    t.subset = &threaded;
+    t.threads = threads;
+    EXPECT_TRUE(simulate_views(scene, scanner, views, t).visibility == b.visibility) << threads;
+    SimulationOptions tm = masked;
+    tm.threads = threads;
+    const auto d = simulate_views(scene, scanner, views, tm);
+    EXPECT_TRUE(d.visibility == b.visibility) << threads;
+    EXPECT_EQ(d.rays_cast, b.rays_cast) << threads;
+  }
   // Misuse: a mask and a subset at once, a subset of another scene, a mask of the wrong size.
   prepared.point_mask = mask;
   EXPECT_THROW(simulate_views(scene, scanner, views, prepared), Error);

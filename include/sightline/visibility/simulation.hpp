@@ -67,7 +67,8 @@ class PointSubset {
   struct Impl;  ///< opaque; defined in simulation.cpp
 
   /// mask: one entry per point of the scene (throws Error otherwise); nonzero = simulated.
-  PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask);
+  /// threads: worker threads preparing it (0 = all); the subset does not depend on it.
+  PointSubset(const SimulationScene& scene, std::span<const std::uint8_t> mask, int threads = 0);
   ~PointSubset();
   PointSubset(PointSubset&&) noexcept;
   PointSubset& operator=(PointSubset&&) noexcept;
