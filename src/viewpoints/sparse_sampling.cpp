@@ -2,8 +2,10 @@
 #include "sightline/core/timer.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
@@ -39,10 +41,14 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
   st.rays_cast += sparse.stats.axes_sampled;
 
   const std::size_t m_sp = sparse.sparse_points.size();
-  std::vector<std::int64_t> to_sparse(points.size(), -1);
-  for (std::size_t i = 0; i < m_sp; ++i) to_sparse[sparse.sparse_points[i]] = std::int64_t(i);
+  constexpr std::uint32_t kNotSparse = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> to_sparse(points.size(), kNotSparse);
+  for (std::size_t i = 0; i < m_sp; ++i) to_sparse[sparse.sparse_points[i]] = std::uint32_t(i);
 
-  std::vector<double> cov(m_sp, 0.0), uncov(m_sp, 0.0);
+  // cov: how many picked views cover each sparse point (whole numbers, so the parallel updates
+  // below give the same counts in any order).
+  std::vector<std::uint32_t> cov(m_sp, 0);
+  std::vector<double> uncov(m_sp, 0.0);
   std::vector<std::uint8_t> taken(sparse.viewpoints.size(), 0);
   const std::size_t blocks = sparse.block_ptr.empty() ? 0 : sparse.block_ptr.size() - 1;
   std::vector<std::int64_t> pick(blocks, -1);
@@ -56,7 +62,13 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
   for (int iter = 0; iter < options.max_iterations; ++iter) {
     throw_if_cancelled(options.cancel);
     auto ts = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < m_sp; ++i) uncov[i] = std::max(0.0, 1.0 - cov[i] / options.min_cov);
+    parallel_for(
+        m_sp, options.threads,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i)
+            uncov[i] = std::max(0.0, 1.0 - double(cov[i]) / options.min_cov);
+        },
+        16384);
     // Greedy parallel selection: the best remaining column of each position block.
     parallel_for(blocks, options.threads, [&](std::size_t b, std::size_t e) {
       for (std::size_t blk = b; blk < e; ++blk) {
@@ -92,12 +104,17 @@ SparseSamplingResult sparse_iterative_sampling(const SimulationScene& scene,
     st.rays_cast += sim.rays_cast;
     st.views_simulated += views.size();
     // Dense covers restricted to P_sp, plus the sparse covers of the picks.
-    for (std::size_t v = 0; v < views.size(); ++v) {
-      for (std::uint32_t r : sim.visibility.column(v)) {
-        if (to_sparse[r] >= 0) cov[std::size_t(to_sparse[r])] += 1.0;
+    parallel_for(views.size(), options.threads, [&](std::size_t b, std::size_t e) {
+      const auto count = [&](std::uint32_t i) {
+        std::atomic_ref<std::uint32_t>(cov[i]).fetch_add(1, std::memory_order_relaxed);
+      };
+      for (std::size_t v = b; v < e; ++v) {
+        for (std::uint32_t r : sim.visibility.column(v)) {
+          if (to_sparse[r] != kNotSparse) count(to_sparse[r]);
+        }
+        for (std::uint32_t r : sparse.extrapolated.column(picked[v])) count(r);
       }
-      for (std::uint32_t r : sparse.extrapolated.column(picked[v])) cov[r] += 1.0;
-    }
+    });
     result.candidates.views.insert(result.candidates.views.end(), views.begin(), views.end());
     result.candidates.visibility.append_columns(sim.visibility);
   }
