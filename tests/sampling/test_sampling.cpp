@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -28,13 +29,17 @@ SamplingResult sample(const TriangleMesh& m, double delta, std::uint64_t seed = 
 }
 
 // The definition of the Poisson pass, by brute force: the Monte Carlo stream in its order, each
-// sample kept iff no kept sample is closer than delta (O(samples x kept) distance tests).
+// sample kept iff no kept sample is closer than delta (O(samples x kept) distance tests), up to
+// `stop_at` points; *visited = the samples read.
 SurfacePoints greedy_by_brute_force(const TriangleMesh& m, double delta, std::uint64_t seed,
-                                    double oversampling) {
+                                    double oversampling, std::size_t stop_at = SIZE_MAX,
+                                    std::size_t* visited = nullptr) {
   const auto n = static_cast<std::size_t>(std::ceil(oversampling * m.area() / (delta * delta)));
   const SurfacePoints stream = sample_monte_carlo(m, n, seed, 1);
   SurfacePoints kept;
-  for (std::size_t i = 0; i < stream.size(); ++i) {
+  if (visited != nullptr) *visited = stream.size();
+  for (std::size_t i = 0; i < stream.size() && kept.size() < stop_at; ++i) {
+    if (visited != nullptr) *visited = i + 1;
     bool free = true;
     for (const Vec3& q : kept.positions) {
       if ((q - stream.positions[i]).squaredNorm() < delta * delta) {
@@ -376,6 +381,53 @@ TEST(Sampling, EqualsTheSequentialGreedyPassForAnyBatchAndThreadCount) {
         EXPECT_EQ(r.points.normals, expected.normals) << c.name;
         EXPECT_EQ(r.points.triangles, expected.triangles) << c.name;
         EXPECT_EQ(r.stop, SamplingStop::kSamplesExhausted);
+      }
+    }
+  }
+}
+
+// Every sample in one batch (the grid of earlier batches empty, so all survive step 2) at 40x
+// oversampling: each survivor has about 60 earlier ones within delta, so the batch's own pass
+// decides everything, across the sort regions' boundaries.
+TEST(Sampling, EqualsTheSequentialGreedyPassWithManyNeighboursInOneBatch) {
+  const double delta = 1e-3;
+  const TriangleMesh m = shapes::box(Vec3(0.012, 0.01, 0.003), 1);
+  const SurfacePoints expected = greedy_by_brute_force(m, delta, 7, 40);
+  ASSERT_GT(expected.size(), 200u);
+  for (const int threads : {1, 2, 4}) {
+    const SamplingResult r = sample(m, delta, 7, threads, 40, std::size_t{1} << 30);
+    ASSERT_EQ(r.points.size(), expected.size()) << threads;
+    EXPECT_EQ(r.points.positions, expected.positions) << threads;
+    EXPECT_EQ(r.points.triangles, expected.triangles) << threads;
+    EXPECT_EQ(r.stop, SamplingStop::kSamplesExhausted);
+  }
+}
+
+// Thin rods (3 m and 20 m at delta 1 mm: boxes past 1024 cells, so the sort's cells are coarser)
+// reach the target after about 1.1 x target samples: the pass stops inside a batch (the first,
+// or the second at one chunk per batch), and the points and the samples visited must be the
+// sequential pass's up to that sample.
+TEST(Sampling, EqualsTheSequentialGreedyPassWhenTheTargetStopsItMidBatch) {
+  const double delta = 1e-3;
+  for (const double length : {3.0, 20.0}) {
+    const TriangleMesh m = shapes::box(Vec3(length, 0.05 * delta, 0.05 * delta), 1);
+    const SamplingResult first = sample(m, delta, 3, 1, 20);
+    ASSERT_EQ(first.stop, SamplingStop::kTargetReached) << length;
+    std::size_t visited = 0;
+    const SurfacePoints expected =
+        greedy_by_brute_force(m, delta, 3, 20, first.target_count, &visited);
+    ASSERT_EQ(expected.size(), first.target_count) << length;
+    if (length > 10.0) {
+      ASSERT_GT(visited, 4096u);  // the second chunk
+    }
+    for (const std::size_t batch : {std::size_t{4096}, std::size_t{0}}) {
+      for (const int threads : {1, 2, 4}) {
+        const SamplingResult r = sample(m, delta, 3, threads, 20, batch);
+        EXPECT_EQ(r.stop, SamplingStop::kTargetReached);
+        ASSERT_EQ(r.points.size(), expected.size()) << length << " batch " << batch;
+        EXPECT_EQ(r.points.positions, expected.positions) << length << " batch " << batch;
+        EXPECT_EQ(r.points.triangles, expected.triangles) << length;
+        EXPECT_EQ(r.monte_carlo_samples, visited) << length << " batch " << batch;
       }
     }
   }
