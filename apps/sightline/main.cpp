@@ -2,6 +2,8 @@
 // is in commands.cpp and the library.
 #include <CLI/CLI.hpp>
 
+#include <malloc.h>
+
 #include <charconv>
 #include <cmath>
 #include <csignal>
@@ -89,6 +91,11 @@ void add_common(CLI::App* cmd, CommonOptions& c, bool mesh_options, bool scanner
 }  // namespace
 
 int main(int argc, char** argv) {
+  // glibc raises its mmap threshold each time a large block is freed, after which large buffers
+  // come from the heap and stay resident when freed: the sampler's and the planner's batch
+  // buffers then added about 40 MB to the 800 mm dragon's peak (docs/performance.md). A fixed
+  // threshold (glibc's default, 128 KiB) keeps large buffers mapped and returns them on free.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   CLI::App app{
       "Sightline: view planning for robot-held 3-D scanners (sparse sampling-based view planning)"};
   app.set_version_flag("--version", std::string("sightline ") + SIGHTLINE_VERSION);

@@ -101,27 +101,26 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
   const std::size_t per_point =
       std::accumulate(ring_count.begin(), ring_count.end(), std::size_t{0});
   st.axes_sampled = m_sp * per_point;
-  // Steps 2 and 3 run chunk by chunk of P_sp in parallel: a chunk's axes are generated, cast
-  // and the clear ones keyed in one pass (thread-local buffers); chunks keep axis order k.
+  // Steps 2 and 3 run chunk by chunk of P_sp in parallel: a chunk's axes are generated and cast
+  // from thread-local buffers, and the clear ones keyed in place (axis k at index k, so the
+  // order is that of k; one allocation, which the heap returns whole when it is freed).
   const std::size_t points_per_chunk =
       std::max<std::size_t>(1, 4096 / std::max<std::size_t>(1, per_point));
   const std::size_t num_chunks = (m_sp + points_per_chunk - 1) / points_per_chunk;
   struct ChunkBuffers {
-    std::vector<Vec3> origins, targets, dirs;
-    std::vector<std::uint8_t> hidden;
+    std::vector<Vec3> origins, targets;
   };
   tbb::enumerable_thread_specific<ChunkBuffers> chunk_buffers;
-  std::vector<std::vector<Axis>> chunk_axes(num_chunks);
+  std::vector<Axis> axes(st.axes_sampled);
+  std::vector<std::uint8_t> hidden(st.axes_sampled, 0);
   parallel_for(num_chunks, options.threads, [&](std::size_t b, std::size_t e) {
     ChunkBuffers& buf = chunk_buffers.local();
     for (std::size_t c = b; c < e; ++c) {
       if (is_cancelled(options.cancel)) return;
       const std::size_t lo = c * points_per_chunk, hi = std::min(m_sp, lo + points_per_chunk);
-      const std::size_t n = (hi - lo) * per_point;
+      const std::size_t first = lo * per_point, n = (hi - lo) * per_point;
       buf.origins.resize(n);
       buf.targets.resize(n);
-      buf.dirs.resize(n);
-      buf.hidden.assign(n, 0);
       for (std::size_t i = lo; i < hi; ++i) {
         const std::uint32_t pi = out.sparse_points[i];
         const Vec3& p = points.positions[pi];
@@ -136,7 +135,8 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
           for (int j = 0; j < ring_count[ring]; ++j, ++k) {
             const double az = twist + 2 * kPi * j / ring_count[ring];
             const Vec3 d = cp * n_p + sp * (std::cos(az) * t1 + std::sin(az) * t2);
-            buf.dirs[k] = d;
+            axes[first + k].direction = d;
+            axes[first + k].point = static_cast<std::uint32_t>(i);
             buf.origins[k] = p + r_mid * d;
             buf.targets[k] = p;
           }
@@ -144,30 +144,24 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
       }
       caster.occluded(std::span<const Vec3>(buf.origins.data(), n),
                       std::span<const Vec3>(buf.targets.data(), n),
-                      std::span<std::uint8_t>(buf.hidden.data(), n));
+                      std::span<std::uint8_t>(hidden.data() + first, n));
       // 3. The clear axes, keyed for the hierarchical binning.
-      std::vector<Axis>& kept = chunk_axes[c];
       for (std::size_t k = 0; k < n; ++k) {
-        if (buf.hidden[k]) continue;
-        kept.push_back(Axis{axis_key(buf.origins[k], buf.dirs[k], st.delta_d, st.delta_beta),
-                            static_cast<std::uint32_t>(lo + k / per_point), buf.origins[k],
-                            buf.dirs[k]});
+        if (hidden[first + k]) continue;
+        Axis& a = axes[first + k];
+        a.origin = buf.origins[k];
+        a.key = axis_key(a.origin, a.direction, st.delta_d, st.delta_beta);
       }
     }
   });
   throw_if_cancelled(options.cancel);
-  std::vector<std::size_t> chunk_start(num_chunks + 1, 0);
-  for (std::size_t c = 0; c < num_chunks; ++c)
-    chunk_start[c + 1] = chunk_start[c] + chunk_axes[c].size();
-  std::vector<Axis> axes(chunk_start.back());
-  parallel_for(num_chunks, options.threads, [&](std::size_t b, std::size_t e) {
-    for (std::size_t c = b; c < e; ++c) {
-      std::copy(chunk_axes[c].begin(), chunk_axes[c].end(),
-                axes.begin() + static_cast<std::ptrdiff_t>(chunk_start[c]));
-      std::vector<Axis>().swap(chunk_axes[c]);
-    }
-  });
-  st.axes_kept = axes.size();
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (!hidden[k]) axes[kept++] = axes[k];
+  }
+  axes.resize(kept);
+  st.axes_kept = kept;
+  std::vector<std::uint8_t>().swap(hidden);
   // Sort by (position, orientation, point). The sort moves small records (key, point, axis):
   // std::sort's permutation depends only on the comparisons, so it is the one sorting the axes
   // themselves gives.
@@ -196,6 +190,7 @@ SparseVisibility build_sparse_visibility(const SurfacePoints& points, const RayC
         65536);
     axes.swap(in_order);
   }
+  std::vector<SortKey>().swap(sorted);
 
   // 4. Centroids: one per run of equal keys; A'_sp columns in sorted order.
   std::vector<std::uint64_t> col_ptr{0};
