@@ -641,10 +641,10 @@ TEST(Simulation, CulledCellsAgreeWithPointByPointChecks) {
   // The simulation skips whole blocks and cells (outside the projector's frustum, or with every
   // normal turned from a device), passes whole cells (inside a device's frustum with every normal
   // facing it within theta_max at a fine enough resolution) and classifies cells against each
-  // device; none of it may change an answer or a count. Reference: every point checked on its own (PreparedDevice::check), line of
-  // sight by the brute-force caster, on a sphere (smooth normals: tight cones, half of them
-  // turned away), a cup and a box with a cavity, from views at every distance of the depth of
-  // field and grazing ones.
+  // device; none of it may change an answer or a count. Reference: every point checked on its own
+  // (PreparedDevice::check), line of sight by the brute-force caster, on a sphere (smooth normals:
+  // tight cones, half of them turned away), a cup and a box with a cavity, from views at every
+  // distance of the depth of field and grazing ones.
   const ScannerModel g = ScannerModel::gocator3520();
   // The default spec, and one whose resolution limit falls inside the depth of field (so cells
   // near it cannot pass whole: the resolution bound must hold).
