@@ -94,8 +94,10 @@ int main(int argc, char** argv) {
   // glibc raises its mmap threshold each time a large block is freed, after which large buffers
   // come from the heap and stay resident when freed: the sampler's and the planner's batch
   // buffers then added about 40 MB to the 800 mm dragon's peak (docs/performance.md). A fixed
-  // threshold (glibc's default, 128 KiB) keeps large buffers mapped and returns them on free.
-  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+  // threshold of 16 MiB keeps the largest buffers mapped (returned on free) while the per-call
+  // work buffers, up to a few MiB, stay in the heap and are reused without fresh page faults
+  // (glibc's 128 KiB default made the refinement 0.3 to 0.5 s slower at 800 mm).
+  mallopt(M_MMAP_THRESHOLD, 16 * 1024 * 1024);
   CLI::App app{
       "Sightline: view planning for robot-held 3-D scanners (sparse sampling-based view planning)"};
   app.set_version_flag("--version", std::string("sightline ") + SIGHTLINE_VERSION);
