@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/parallel.hpp"
@@ -242,7 +243,7 @@ VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatr
   constexpr std::size_t kPiece = 256;
   const std::size_t pieces = (k + kPiece - 1) / kPiece;
   std::vector<std::vector<std::uint32_t>> piece_rows(pieces);
-  std::vector<std::uint64_t> counts(k, 0);  // column sizes
+  std::vector<std::uint64_t> col_ptr(k + 1, 0);  // column j's size at j + 1, then summed
   tbb::enumerable_thread_specific<std::vector<std::uint64_t>> stamps;
   parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
     std::vector<std::uint64_t>& stamp = stamps.local();
@@ -256,7 +257,7 @@ VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatr
         if (sel.size() == 1) {  // one selected column is already sorted: copy it
           const auto col = a.column(sel[0]);
           rows.insert(rows.end(), col.begin(), col.end());
-          counts[j] = rows.size() - before;
+          col_ptr[j + 1] = rows.size() - before;
           continue;
         }
         scratch.clear();
@@ -279,12 +280,11 @@ VisibilityMatrix boolean_product(const VisibilityMatrix& a, const VisibilityMatr
             if (stamp[r] == mark) rows.push_back(static_cast<std::uint32_t>(r));
           }
         }
-        counts[j] = rows.size() - before;
+        col_ptr[j + 1] = rows.size() - before;
       }
     }
   });
-  std::vector<std::uint64_t> col_ptr(k + 1, 0);
-  for (std::size_t j = 0; j < k; ++j) col_ptr[j + 1] = col_ptr[j] + counts[j];
+  std::partial_sum(col_ptr.begin(), col_ptr.end(), col_ptr.begin());
   std::vector<std::uint32_t> rows(col_ptr.back());
   parallel_for(pieces, threads, [&](std::size_t p0, std::size_t p1) {
     for (std::size_t piece = p0; piece < p1; ++piece) {
