@@ -144,6 +144,20 @@ class EmbreeCaster final : public RayCaster {
     check_error();
   }
 
+  void occluded_scattered(const Vec3& origin, std::span<const Vec3> targets,
+                          std::span<std::uint8_t> hidden) const override {
+    raycast_detail::check_sizes("embree", targets.size(), hidden.size(), "targets", "hidden flags");
+    if (targets.empty()) return;
+    const FtzDazScope ftz;
+    RTCIntersectContext context;  // incoherent: single rays
+    rtcInitIntersectContext(&context);
+    trace_single(
+        targets.size(), [&](std::size_t) -> const Vec3& { return origin; },
+        [&](std::size_t k) -> const Vec3& { return targets[k]; },
+        [&](std::size_t k, std::uint8_t h) { hidden[k] = h; }, context);
+    check_error();
+  }
+
   void occluded(std::span<const Vec3> origins, std::span<const Vec3> targets,
                 std::span<std::uint8_t> hidden) const override {
     raycast_detail::check_sizes("embree", origins.size(), targets.size(), "origins", "targets");

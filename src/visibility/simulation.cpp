@@ -533,7 +533,8 @@ class ViewSimulator {
         scanner_(scanner),
         spec_(spec),
         table_(table),
-        sphere_(required_sphere(scanner)) {}
+        sphere_(required_sphere(scanner)),
+        scattered_(!table.items.empty() && table.items.size() * 2 < scene.positions.size()) {}
 
   /// The devices of the scanner at `view`.
   struct Prepared {
@@ -869,13 +870,37 @@ class ViewSimulator {
     for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
   }
 
-  /// Casts batch entries [lo, hi) (targets prepared) on the calling thread.
+  /// Casts batch entries [lo, hi) (targets prepared). With split_threads_ > 1, in pieces a thread
+  /// with nothing else to do may take (a nested loop: idle threads steal pieces, busy ones run
+  /// them in turn); each ray's answer is independent of the piece it is traced in.
   void cast_range(const Vec3& origin, Buffers& buf, ViewStats& stats, std::size_t lo,
                   std::size_t hi) const {
     if (hi <= lo) return;
-    scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, hi - lo),
-                            std::span<std::uint8_t>(buf.hidden.data() + lo, hi - lo));
-    stats.rays += hi - lo;
+    constexpr std::size_t kPiece = 128;
+    const std::size_t n = hi - lo;
+    if (split_threads_ > 1 && n >= 2 * kPiece) {
+      parallel_for((n + kPiece - 1) / kPiece, split_threads_,
+                   [&](std::size_t b, std::size_t e) {
+                     const std::size_t from = lo + b * kPiece, to = std::min(hi, lo + e * kPiece);
+                     occluded(origin, std::span<const Vec3>(buf.targets.data() + from, to - from),
+                              std::span<std::uint8_t>(buf.hidden.data() + from, to - from));
+                   },
+                   1);
+    } else {
+      occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, n),
+               std::span<std::uint8_t>(buf.hidden.data() + lo, n));
+    }
+    stats.rays += n;
+  }
+
+  /// The caster's occluded(), or occluded_scattered() on a sparse masked table.
+  void occluded(const Vec3& origin, std::span<const Vec3> targets,
+                std::span<std::uint8_t> hidden) const {
+    if (scattered_) {
+      scene_.caster->occluded_scattered(origin, targets, hidden);
+    } else {
+      scene_.caster->occluded(origin, targets, hidden);
+    }
   }
 
   /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
@@ -889,13 +914,13 @@ class ViewSimulator {
       parallel_for((n + kChunk - 1) / kChunk, inner_threads_, [&](std::size_t b, std::size_t e) {
         for (std::size_t c = b; c < e; ++c) {
           const std::size_t lo = c * kChunk, len = std::min(kChunk, n - lo);
-          scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, len),
-                                  std::span<std::uint8_t>(buf.hidden.data() + lo, len));
+          occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, len),
+                   std::span<std::uint8_t>(buf.hidden.data() + lo, len));
         }
       });
     } else {
-      scene_.caster->occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
-                              std::span<std::uint8_t>(buf.hidden.data(), n));
+      occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
+               std::span<std::uint8_t>(buf.hidden.data(), n));
     }
     stats.rays += n;
   }
@@ -905,9 +930,13 @@ class ViewSimulator {
   const MeasurementSpec& spec_;
   SimulationScene::Impl::CellTable table_;  // the points simulated (all, or the masked ones)
   Sphere sphere_;
+  /// A masked table of fewer than half the points (the refinement's scored sample): its rays are
+  /// traced one by one, which measured faster there than sorted packets (docs/raycast.md).
+  bool scattered_;
 
  public:
   int inner_threads_ = 1;  ///< > 1: parallelise the rays of one view (used for a single view)
+  int split_threads_ = 1;  ///< > 1: bounded casts in stealable pieces (views run side by side)
 };
 
 std::string fmt_mm(double m) {
@@ -1011,7 +1040,10 @@ BestView best_view(const SimulationScene& scene, const ScannerModel& scanner,
   check_inputs(scene, scanner, views, options);
   const SimulationScene::Impl& impl = scene.impl();
   const PointTable points(impl, options);
-  const ViewSimulator sim(impl, scanner, options.spec, points.table);
+  ViewSimulator sim(impl, scanner, options.spec, points.table);
+  // The views of a batch give up at different times: a thread whose view is done takes pieces of
+  // the other's rays (the batch, its needs and so every ray cast stay as they were).
+  sim.split_threads_ = resolve_threads(options.threads);
   auto buffers = make_buffers(impl.positions.size());
   BestView best;
   best.visible = must_exceed;

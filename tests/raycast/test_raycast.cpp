@@ -405,6 +405,41 @@ TEST(RayCaster, TargetOrderDoesNotMatter) {
   }
 }
 
+// occluded_scattered traces ray by ray (Embree) or forwards (the others): the same answers as
+// occluded() and as the brute force, on batches of scattered targets of every size around the
+// packet and sorting thresholds.
+TEST(RayCaster, ScatteredBatchesGiveTheSameAnswers) {
+  Rng rng(17);
+  const TriangleMesh mesh = grid_box(Vec3(0.2, 0.1, 0.15), 3, random_pose(rng, 0.02));
+  const auto casters = all_casters(mesh);
+  const RayCaster& brute = *casters.back();
+  std::size_t hidden_total = 0, total = 0;
+  for (const std::size_t n : {1u, 15u, 16u, 17u, 63u, 64u, 65u, 300u, 2000u}) {
+    const Vec3 origin = 0.361 * random_unit(rng);
+    std::vector<Vec3> targets;
+    for (std::size_t k = 0; k < n; ++k) targets.push_back(0.14 * random_unit(rng));
+    const auto expected = run(brute, origin, targets);
+    for (const auto& caster : casters) {
+      std::vector<std::uint8_t> hidden(n, 7);
+      caster->occluded_scattered(origin, targets, hidden);
+      const auto packed = run(*caster, origin, targets);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(hidden[i], packed[i]) << caster->name() << " batch " << n << " target " << i;
+        ASSERT_EQ(hidden[i], expected[i]) << caster->name() << " batch " << n << " target " << i;
+      }
+    }
+    for (const std::uint8_t h : expected) hidden_total += h;
+    total += n;
+  }
+  EXPECT_GT(hidden_total, total / 10);  // both answers occur often
+  EXPECT_LT(hidden_total, total - total / 10);
+  std::vector<Vec3> two(2, Vec3::Zero());
+  std::vector<std::uint8_t> one(1);
+  for (const auto& caster : casters) {
+    EXPECT_THROW(caster->occluded_scattered(Vec3(1, 0, 0), two, one), Error) << caster->name();
+  }
+}
+
 TEST(RayCaster, ConcurrentCallsGiveTheSerialAnswers) {
   Rng rng(16);
   const TriangleMesh mesh = grid_box(Vec3(0.2, 0.1, 0.15), 4, random_pose(rng, 0.02));

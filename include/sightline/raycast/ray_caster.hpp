@@ -41,6 +41,14 @@ class RayCaster {
   /// in an internal coherent order; the order of the targets does not matter.
   virtual void occluded(const Vec3& origin, std::span<const Vec3> targets,
                         std::span<std::uint8_t> hidden) const = 0;
+  /// occluded() for scattered targets (a sparse random sample of a surface, e.g. the points a
+  /// refinement scores): the same answers, traced the way that suits such batches (Embree: ray
+  /// by ray, where packets of far-apart targets share little of their BVH paths;
+  /// docs/raycast.md). The default forwards to occluded().
+  virtual void occluded_scattered(const Vec3& origin, std::span<const Vec3> targets,
+                                  std::span<std::uint8_t> hidden) const {
+    occluded(origin, targets, hidden);
+  }
   /// Same with one origin per segment.
   virtual void occluded(std::span<const Vec3> origins, std::span<const Vec3> targets,
                         std::span<std::uint8_t> hidden) const = 0;
