@@ -603,6 +603,7 @@ class ViewSimulator {
       kCheck,   // check() decides
     };
     constexpr std::uint32_t kClassifyFrom = 4;
+    constexpr std::uint32_t kSightFrom = 3;
     const bool any = scanner_.fusion == CameraFusion::kAny;
     const bool identity = table_.items.empty();
     const Vec3 centre = view.apply(sphere_.center);
@@ -631,8 +632,9 @@ class ViewSimulator {
       return dev.check(p, n) == PointCheck::kVisible;
     };
     // The fate of cell t for `dev` given its frustum side, from the cone seen from its origin.
-    const auto fate_of = [&](const PreparedDevice& dev, std::size_t t, Side side) {
+    const auto fate_of = [&](const PreparedDevice& dev, std::size_t t, Side side, bool use_cone) {
       if (side == Side::kOutside) return Fate::kFail;
+      if (!use_cone) return Fate::kCheck;
       const auto sight = scene_.cell_sight(t, dev.origin(), cos_theta_max);
       if (sight.faces_away) return Fate::kFail;
       if (side == Side::kPartial) return Fate::kCheck;
@@ -648,19 +650,23 @@ class ViewSimulator {
     scene_.visit_blocks(
         table_, centre, sphere_.radius, classify_block,
         [&](std::size_t t, std::uint32_t b, std::uint32_t e, bool whole, Side block_side) {
-          // A cell of a few points is cheaper to test point by point (same answers either way).
+          // A cell of a few points is cheaper to test point by point (same answers either way):
+          // from kClassifyFrom points its box is classified, from kSightFrom its normal cone.
           const bool classify = e - b >= kClassifyFrom;
+          const bool sight = e - b >= kSightFrom;
           const Vec3& lo = scene_.box_lo[t];
           const Vec3& hi = scene_.box_hi[t];
           const Fate pf = !proj ? Fate::kPass
                                 : fate_of(*proj, t,
                                           block_side == Side::kInside ? Side::kInside
                                           : classify                  ? proj->classify_box(lo, hi)
-                                                                      : Side::kPartial);
+                                                                      : Side::kPartial,
+                                          sight);
           if (pf == Fate::kFail) return;  // the projector fails every point (nothing counted)
           std::size_t out = 0, passed = 0;
           for (std::size_t c = 0; c < nc; ++c) {
-            fate[c] = fate_of(cams[c], t, classify ? cams[c].classify_box(lo, hi) : Side::kPartial);
+            fate[c] = fate_of(cams[c], t, classify ? cams[c].classify_box(lo, hi) : Side::kPartial,
+                              sight);
             out += fate[c] == Fate::kFail ? 1 : 0;
             passed += fate[c] == Fate::kPass ? 1 : 0;
           }
