@@ -876,59 +876,47 @@ class ViewSimulator {
     for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
   }
 
-  /// Casts batch entries [lo, hi) (targets prepared). With split_threads_ > 1, in pieces a thread
-  /// with nothing else to do may take (a nested loop: idle threads steal pieces, busy ones run
-  /// them in turn); each ray's answer is independent of the piece it is traced in.
+  /// Casts batch entries [lo, hi) (targets prepared) on the calling thread (bounded casts).
+  /// With split_threads_ > 1, in pieces a thread with nothing else to do may take.
   void cast_range(const Vec3& origin, Buffers& buf, ViewStats& stats, std::size_t lo,
                   std::size_t hi) const {
-    if (hi <= lo) return;
-    constexpr std::size_t kPiece = 128;
-    const std::size_t n = hi - lo;
-    if (split_threads_ > 1 && n >= 2 * kPiece) {
-      parallel_for((n + kPiece - 1) / kPiece, split_threads_,
-                   [&](std::size_t b, std::size_t e) {
-                     const std::size_t from = lo + b * kPiece, to = std::min(hi, lo + e * kPiece);
-                     occluded(origin, std::span<const Vec3>(buf.targets.data() + from, to - from),
-                              std::span<std::uint8_t>(buf.hidden.data() + from, to - from));
-                   },
-                   1);
-    } else {
-      occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, n),
-               std::span<std::uint8_t>(buf.hidden.data() + lo, n));
-    }
-    stats.rays += n;
-  }
-
-  /// The caster's occluded(), or occluded_scattered() on a sparse masked table.
-  void occluded(const Vec3& origin, std::span<const Vec3> targets,
-                std::span<std::uint8_t> hidden) const {
-    if (scattered_) {
-      scene_.caster->occluded_scattered(origin, targets, hidden);
-    } else {
-      scene_.caster->occluded(origin, targets, hidden);
-    }
+    trace(origin, buf, lo, hi, split_threads_, 128);
+    stats.rays += hi > lo ? hi - lo : 0;
   }
 
   /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
+  /// With inner_threads_ > 1 (a single view), its rays are split over the threads.
   void cast(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
-    const std::size_t n = buf.batch.size();
     prepare_targets(buf);
-    if (n == 0) return;
-    constexpr std::size_t kChunk = 1024;
-    if (inner_threads_ > 1 && n > 2 * kChunk) {
-      // A single view: split its rays over the threads (each ray's answer is independent).
-      parallel_for((n + kChunk - 1) / kChunk, inner_threads_, [&](std::size_t b, std::size_t e) {
-        for (std::size_t c = b; c < e; ++c) {
-          const std::size_t lo = c * kChunk, len = std::min(kChunk, n - lo);
-          occluded(origin, std::span<const Vec3>(buf.targets.data() + lo, len),
-                   std::span<std::uint8_t>(buf.hidden.data() + lo, len));
-        }
-      });
+    trace(origin, buf, 0, buf.batch.size(), inner_threads_, 1024);
+    stats.rays += buf.batch.size();
+  }
+
+  /// Traces entries [lo, hi) of buf.targets into buf.hidden. threads > 1 and at least two pieces
+  /// of `piece` rays: the pieces run in a nested parallel loop (idle threads steal them, busy ones
+  /// run them in turn); each ray's answer is independent of the piece it is traced in.
+  void trace(const Vec3& origin, Buffers& buf, std::size_t lo, std::size_t hi, int threads,
+             std::size_t piece) const {
+    if (hi <= lo) return;
+    const std::size_t n = hi - lo;
+    const auto range = [&](std::size_t from, std::size_t to) {
+      const std::span<const Vec3> targets(buf.targets.data() + from, to - from);
+      const std::span<std::uint8_t> hidden(buf.hidden.data() + from, to - from);
+      if (scattered_) {  // a sparse masked table: ray by ray (docs/raycast.md)
+        scene_.caster->occluded_scattered(origin, targets, hidden);
+      } else {
+        scene_.caster->occluded(origin, targets, hidden);
+      }
+    };
+    if (threads > 1 && n >= 2 * piece) {
+      parallel_for((n + piece - 1) / piece, threads,
+                   [&](std::size_t b, std::size_t e) {
+                     range(lo + b * piece, std::min(hi, lo + e * piece));
+                   },
+                   1);
     } else {
-      occluded(origin, std::span<const Vec3>(buf.targets.data(), n),
-               std::span<std::uint8_t>(buf.hidden.data(), n));
+      range(lo, hi);
     }
-    stats.rays += n;
   }
 
   const SimulationScene::Impl& scene_;
