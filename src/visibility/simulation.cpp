@@ -35,16 +35,19 @@ struct SimulationScene::Impl {
   Vec3 origin = Vec3::Zero();           // grid corner
   double cell = 1.0;                    // m
   std::array<int, 3> dims = {1, 1, 1};
-  // The non-empty cells, in key order: cell t holds internal indices [occ_start[t],
-  // occ_start[t+1]) and its points lie in the tight box [box_lo[t], box_hi[t]].
+  // The non-empty cells, in block-major order (by block of kBlock^3 cells, by grid key within a
+  // block): cell t holds internal indices [occ_start[t], occ_start[t+1]) and its points lie in
+  // the tight box [box_lo[t], box_hi[t]].
   std::vector<std::uint32_t> occ_start;
   std::vector<std::uint32_t> occ_all;  // 0, 1, ... (every non-empty cell)
-  std::vector<std::size_t> occ_key;    // grid key of each non-empty cell (ascending)
+  std::vector<std::size_t> occ_key;    // grid key of each non-empty cell
+  // The non-empty cells in ascending key order (by_key) and their keys (sorted_key).
+  std::vector<std::uint32_t> by_key;
+  std::vector<std::size_t> sorted_key;
   std::vector<Vec3> box_lo, box_hi;
-  // Blocks of kBlock^3 grid cells, for culling a view's cells a block at a time: the non-empty
-  // cells grouped by block (block key ascending, cells ascending within a block): block k holds
-  // cells blk_cells[blk_start[k], blk_start[k+1]), inside the box [blk_lo[k], blk_hi[k]] (the
-  // union of their tight boxes).
+  // Blocks of kBlock^3 grid cells, for culling a view's cells a block at a time (block key
+  // ascending): block k holds the non-empty cells [blk_start[k], blk_start[k+1]), inside the box
+  // [blk_lo[k], blk_hi[k]] (the union of their tight boxes).
   static constexpr int kBlock = 4;
   static constexpr double kPi = std::numbers::pi;
   // Per non-empty cell: a cone holding its points' normals (unit axis, half-angle in radians;
@@ -52,7 +55,7 @@ struct SimulationScene::Impl {
   // cone_cos / cone_sin: cos and sin of the half-angle; normal_min: the shortest normal's length.
   std::vector<Vec3> cone_axis;
   std::vector<double> cone_half, cone_cos, cone_sin, normal_min, box_radius;
-  std::vector<std::uint32_t> blk_cells, blk_start;
+  std::vector<std::uint32_t> blk_start;
   std::vector<Vec3> blk_lo, blk_hi;
 
   [[nodiscard]] int coord(double v, int axis) const {
@@ -63,6 +66,14 @@ struct SimulationScene::Impl {
     return static_cast<std::size_t>(x) +
            static_cast<std::size_t>(dims[0]) *
                (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims[1]) * z);
+  }
+
+  /// The key of the block of kBlock^3 grid cells holding the cell of key k.
+  [[nodiscard]] std::size_t block_of(std::size_t k) const {
+    const std::size_t dx = std::size_t(dims[0]), dy = std::size_t(dims[1]);
+    const std::size_t x = k % dx, y = (k / dx) % dy, z = k / (dx * dy);
+    const std::size_t bx = (dx + kBlock - 1) / kBlock, by = (dy + kBlock - 1) / kBlock;
+    return x / kBlock + bx * (y / kBlock + by * (z / kBlock));
   }
 
   void build() {
@@ -85,14 +96,31 @@ struct SimulationScene::Impl {
     }
     const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     std::vector<std::uint32_t> keys(m);
-    std::vector<std::uint32_t> cell_start(cells + 1, 0);
+    std::vector<std::uint32_t> count(cells, 0);
     for (std::size_t i = 0; i < m; ++i) {
       const Vec3& p = points.positions[i];
       keys[i] = static_cast<std::uint32_t>(key(coord(p.x(), 0), coord(p.y(), 1), coord(p.z(), 2)));
-      ++cell_start[keys[i] + 1];
+      ++count[keys[i]];
     }
-    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    // The non-empty cells in block-major order: by block of kBlock^3 cells, then by key within a
+    // block. A view visits the cells a block at a time (visit_blocks), so the cells of a block,
+    // their boxes and cones and their points lie next to each other in memory.
+    std::vector<std::pair<std::size_t, std::uint32_t>> order;  // (block key, cell key)
+    for (std::size_t k = 0; k < cells; ++k) {
+      if (count[k] != 0) order.emplace_back(block_of(k), static_cast<std::uint32_t>(k));
+    }
+    std::sort(order.begin(), order.end());
+    // fill[k]: where cell k's next point goes (its points keep their original order).
+    std::vector<std::uint32_t>& fill = count;
+    std::uint32_t next = 0;
+    for (const auto& [block, k] : order) {
+      const std::uint32_t n = fill[k];
+      fill[k] = next;
+      next += n;
+      occ_start.push_back(next);
+      occ_key.push_back(k);
+      occ_all.push_back(static_cast<std::uint32_t>(occ_all.size()));
+    }
     original.resize(m);
     for (std::size_t i = 0; i < m; ++i) original[fill[keys[i]]++] = static_cast<std::uint32_t>(i);
     positions.resize(m);
@@ -101,19 +129,22 @@ struct SimulationScene::Impl {
       positions[k] = points.positions[original[k]];
       normals[k] = points.normals[original[k]];
     }
-    for (std::size_t k = 0; k < cells; ++k) {
-      if (cell_start[k] == cell_start[k + 1]) continue;
-      Vec3 lo = positions[cell_start[k]], hi = lo;
-      for (std::uint32_t i = cell_start[k] + 1; i < cell_start[k + 1]; ++i) {
+    for (std::size_t t = 0; t < occ_key.size(); ++t) {
+      Vec3 lo = positions[occ_start[t]], hi = lo;
+      for (std::uint32_t i = occ_start[t] + 1; i < occ_start[t + 1]; ++i) {
         lo = lo.cwiseMin(positions[i]);
         hi = hi.cwiseMax(positions[i]);
       }
-      occ_all.push_back(static_cast<std::uint32_t>(box_lo.size()));
-      occ_key.push_back(k);
       box_lo.push_back(lo);
       box_hi.push_back(hi);
-      occ_start.push_back(cell_start[k + 1]);
     }
+    // The cells by key, for the row-by-row search of a small sphere.
+    by_key.resize(occ_key.size());
+    std::iota(by_key.begin(), by_key.end(), 0u);
+    std::sort(by_key.begin(), by_key.end(),
+              [&](std::uint32_t a, std::uint32_t b) { return occ_key[a] < occ_key[b]; });
+    sorted_key.resize(by_key.size());
+    for (std::size_t u = 0; u < by_key.size(); ++u) sorted_key[u] = occ_key[by_key[u]];
     build_blocks();
     build_cones();
   }
@@ -203,35 +234,20 @@ struct SimulationScene::Impl {
     return out;
   }
 
-  void build_blocks() {
-    const std::array<std::size_t, 3> bd = {std::size_t(dims[0] + kBlock - 1) / kBlock,
-                                           std::size_t(dims[1] + kBlock - 1) / kBlock,
-                                           std::size_t(dims[2] + kBlock - 1) / kBlock};
-    std::vector<std::pair<std::size_t, std::uint32_t>> by_block(occ_key.size());  // (block, t)
-    for (std::size_t t = 0; t < occ_key.size(); ++t) {
-      const std::size_t k = occ_key[t];
-      const std::size_t x = k % std::size_t(dims[0]), y = (k / std::size_t(dims[0])) % dims[1],
-                        z = k / (std::size_t(dims[0]) * dims[1]);
-      const std::size_t b = x / kBlock + bd[0] * (y / kBlock + bd[1] * (z / kBlock));
-      by_block[t] = {b, static_cast<std::uint32_t>(t)};
-    }
-    std::sort(by_block.begin(), by_block.end());
-    blk_cells.clear();
+  void build_blocks() {  // the cells are in block-major order: a block is a range of them
     blk_start.assign(1, 0);
     blk_lo.clear();
     blk_hi.clear();
-    for (std::size_t i = 0; i < by_block.size(); ++i) {
-      const std::uint32_t t = by_block[i].second;
-      if (i == 0 || by_block[i].first != by_block[i - 1].first) {
-        if (i > 0) blk_start.push_back(static_cast<std::uint32_t>(blk_cells.size()));
+    for (std::size_t t = 0; t < occ_key.size(); ++t) {
+      if (t == 0 || block_of(occ_key[t]) != block_of(occ_key[t - 1])) {
+        if (t > 0) blk_start.push_back(static_cast<std::uint32_t>(t));
         blk_lo.push_back(box_lo[t]);
         blk_hi.push_back(box_hi[t]);
       }
-      blk_cells.push_back(t);
       blk_lo.back() = blk_lo.back().cwiseMin(box_lo[t]);
       blk_hi.back() = blk_hi.back().cwiseMax(box_hi[t]);
     }
-    if (!blk_cells.empty()) blk_start.push_back(static_cast<std::uint32_t>(blk_cells.size()));
+    if (!occ_key.empty()) blk_start.push_back(static_cast<std::uint32_t>(occ_key.size()));
   }
 
   /// Some of the non-empty cells (`cells`, ascending indices t) and their points: listed cell u
@@ -311,8 +327,7 @@ struct SimulationScene::Impl {
     return {out.cells, out.start, out.items, out.slot, out.pos, out.nrm};
   }
 
-  /// Internal indices of the points of `table` within radius of c (ascending for the scene's own
-  /// table and for masked tables, whose items ascend).
+  /// Internal indices of the points of `table` within radius of c, in no promised order.
   void query(const Vec3& c, double radius, std::vector<std::uint32_t>& out) const {
     query(all_points(), c, radius, out);
   }
@@ -339,10 +354,10 @@ struct SimulationScene::Impl {
   }
 
   /// Calls visit(cell t, b, e, whole) for each cell of `table` that may hold points within
-  /// radius of c, in order: its entries are [b, e) of the table; whole = every one of them is
-  /// within the radius (else the visitor tests each point's squared distance against radius^2;
-  /// the box tests keep a relative margin so that only such per-point tests decide borderline
-  /// points).
+  /// radius of c, once each (in no promised order): its entries are [b, e) of the table; whole =
+  /// every one of them is within the radius (else the visitor tests each point's squared distance
+  /// against radius^2; the box tests keep a relative margin so that only such per-point tests
+  /// decide borderline points).
   template <class Visit>
   void visit_sphere(const CellTable& table, const Vec3& c, double radius, Visit&& visit) const {
     if (positions.empty() || !(radius >= 0.0)) return;
@@ -356,8 +371,8 @@ struct SimulationScene::Impl {
     };
     // A small sphere on the scene's own table: only the grid rows its box spans (one cell wider
     // on every side, so that rounding cannot leave out a cell), each found by binary search in
-    // the keys; the same cells in the same (ascending) order as the whole list, which a larger
-    // sphere walks instead (a view's sphere goes by blocks: visit_blocks).
+    // the keys (rows in key order); the same cells as the whole list, which a larger sphere
+    // walks instead (a view's sphere goes by blocks: visit_blocks).
     if (table.items.empty() && c.allFinite()) {
       std::array<int, 3> lo{}, hi{};
       for (int a = 0; a < 3; ++a) {
@@ -369,9 +384,9 @@ struct SimulationScene::Impl {
         for (int z = lo[2]; z <= hi[2]; ++z) {
           for (int y = lo[1]; y <= hi[1]; ++y) {
             const std::size_t last = key(hi[0], y, z);
-            auto it = std::lower_bound(occ_key.begin(), occ_key.end(), key(lo[0], y, z));
-            for (; it != occ_key.end() && *it <= last; ++it)
-              consider(std::size_t(it - occ_key.begin()));
+            auto it = std::lower_bound(sorted_key.begin(), sorted_key.end(), key(lo[0], y, z));
+            for (; it != sorted_key.end() && *it <= last; ++it)
+              consider(by_key[std::size_t(it - sorted_key.begin())]);
           }
         }
         return;
@@ -394,8 +409,7 @@ struct SimulationScene::Impl {
       if (box_reach(blk_lo[k], blk_hi[k], c).near2 > r2_out) continue;
       const auto side = classify(blk_lo[k], blk_hi[k]);
       if (side == decltype(side)::kOutside) continue;
-      for (std::uint32_t q = blk_start[k]; q < blk_start[k + 1]; ++q) {
-        const std::uint32_t t = blk_cells[q];
+      for (std::uint32_t t = blk_start[k]; t < blk_start[k + 1]; ++t) {
         const std::uint32_t u = identity ? t : table.slot[t];
         if (u == kNoSlot) continue;
         const BoxReach reach = box_reach(box_lo[t], box_hi[t], c);
