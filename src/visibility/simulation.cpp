@@ -50,13 +50,18 @@ struct SimulationScene::Impl {
   // [blk_lo[k], blk_hi[k]] (the union of their tight boxes).
   static constexpr int kBlock = 4;
   static constexpr double kPi = std::numbers::pi;
-  // Per non-empty cell: a cone holding its points' normals (unit axis, half-angle in radians;
-  // pi = no cone: normals that cancel out or are longer than unit) and its box's half diagonal.
-  // cone_cos / cone_sin: cos and sin of the half-angle; normal_min: the shortest normal's length.
-  std::vector<Vec3> cone_axis;
-  std::vector<double> cone_half, cone_cos, cone_sin, normal_min, box_radius;
+  // A cone holding the normals of some points (a cell's, a block's) and their box: unit axis,
+  // half-angle in radians (pi = no cone: normals that cancel out or are longer than unit), its
+  // cos and sin, the shortest normal's length; the box's centre and half diagonal.
+  struct Cone {
+    Vec3 axis = Vec3::UnitZ();
+    Vec3 centre = Vec3::Zero();
+    double half = kPi, cos = -1.0, sin = 0.0, normal_min = 0.0, radius = 0.0;
+  };
+  std::vector<Cone> cell_cone;  // per non-empty cell
   std::vector<std::uint32_t> blk_start;
   std::vector<Vec3> blk_lo, blk_hi;
+  std::vector<Cone> blk_cone;  // per block
 
   [[nodiscard]] int coord(double v, int axis) const {
     const double c = std::floor((v - origin[axis]) / cell);
@@ -149,43 +154,51 @@ struct SimulationScene::Impl {
     build_cones();
   }
 
+  /// The cone of the normals of internal points [b, e), inside the box [lo, hi].
+  [[nodiscard]] Cone make_cone(std::uint32_t b, std::uint32_t e, const Vec3& lo,
+                               const Vec3& hi) const {
+    Cone c;
+    c.centre = 0.5 * (lo + hi);
+    c.radius = 0.5 * (hi - lo).norm();
+    Vec3 sum = Vec3::Zero();
+    bool unit = true;
+    for (std::uint32_t i = b; i < e; ++i) {
+      sum += normals[i];
+      unit = unit && normals[i].squaredNorm() <= 1.0 + 1e-12;
+    }
+    if (!unit || !(sum.norm() > 1e-6)) return c;
+    const Vec3 axis = sum.normalized();
+    double half = 0.0, shortest = 1.0;
+    for (std::uint32_t i = b; i < e; ++i) {
+      const double len = normals[i].norm();
+      if (!(len > 0.5)) {  // a short normal fails incidence sooner, but keep the cone honest
+        half = kPi;
+        break;
+      }
+      shortest = std::min(shortest, len);
+      half = std::max(half, std::acos(std::clamp(axis.dot(normals[i]) / len, -1.0, 1.0)));
+    }
+    c.axis = axis;
+    c.half = std::min(kPi, half + 1e-7);
+    c.cos = std::cos(c.half);
+    c.sin = std::sin(c.half);
+    c.normal_min = c.half < kPi ? shortest : 0.0;
+    return c;
+  }
+
   void build_cones() {
     const std::size_t cells = occ_key.size();
-    cone_axis.assign(cells, Vec3::UnitZ());
-    cone_half.assign(cells, kPi);
-    cone_cos.assign(cells, -1.0);
-    cone_sin.assign(cells, 0.0);
-    normal_min.assign(cells, 0.0);
-    box_radius.resize(cells);
-    for (std::size_t t = 0; t < cells; ++t) {
-      box_radius[t] = 0.5 * (box_hi[t] - box_lo[t]).norm();
-      Vec3 sum = Vec3::Zero();
-      bool unit = true;
-      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
-        sum += normals[i];
-        unit = unit && normals[i].squaredNorm() <= 1.0 + 1e-12;
-      }
-      if (!unit || !(sum.norm() > 1e-6)) continue;
-      const Vec3 axis = sum.normalized();
-      double half = 0.0, shortest = 1.0;
-      for (std::uint32_t i = occ_start[t]; i < occ_start[t + 1]; ++i) {
-        const double len = normals[i].norm();
-        if (!(len > 0.5)) {  // a short normal fails incidence sooner, but keep the cone honest
-          half = kPi;
-          break;
-        }
-        shortest = std::min(shortest, len);
-        half = std::max(half, std::acos(std::clamp(axis.dot(normals[i]) / len, -1.0, 1.0)));
-      }
-      cone_axis[t] = axis;
-      cone_half[t] = std::min(kPi, half + 1e-7);
-      cone_cos[t] = std::cos(cone_half[t]);
-      cone_sin[t] = std::sin(cone_half[t]);
-      normal_min[t] = cone_half[t] < kPi ? shortest : 0.0;
+    cell_cone.resize(cells);
+    for (std::size_t t = 0; t < cells; ++t)
+      cell_cone[t] = make_cone(occ_start[t], occ_start[t + 1], box_lo[t], box_hi[t]);
+    blk_cone.resize(blk_lo.size());
+    for (std::size_t k = 0; k < blk_cone.size(); ++k) {
+      blk_cone[k] =
+          make_cone(occ_start[blk_start[k]], occ_start[blk_start[k + 1]], blk_lo[k], blk_hi[k]);
     }
   }
 
-  /// What the normal cone of non-empty cell t tells about its points seen from `origin`, by
+  /// What a normal cone (a cell's, a block's) tells about its points seen from `origin`, by
   /// angles bounded through the triangle inequality (the angle between a point's normal and the
   /// direction to the origin is within half + spread of the angle between the cone's axis and the
   /// direction from the box's centre, spread = asin(box radius / distance)), computed with sines
@@ -200,17 +213,16 @@ struct SimulationScene::Impl {
     /// max_distance (margins far above rounding). min_cos <= 0: no such bound.
     double min_cos = 0.0, max_distance = 0.0;
   };
-  [[nodiscard]] CellSight cell_sight(std::size_t t, const Vec3& origin,
-                                     double cos_theta_max) const {
+  [[nodiscard]] static CellSight sight(const Cone& cone, const Vec3& origin, double cos_theta_max) {
     CellSight out;
-    if (cone_half[t] >= kPi) return out;
-    const Vec3 v = origin - 0.5 * (box_lo[t] + box_hi[t]);
+    if (cone.half >= kPi) return out;
+    const Vec3 v = origin - cone.centre;
     const double dist = v.norm();
-    if (!(dist > 2.0 * box_radius[t])) return out;                        // spread below 30 deg
-    const double ct = std::clamp(cone_axis[t].dot(v) / dist, -1.0, 1.0);  // cos(toward)
+    if (!(dist > 2.0 * cone.radius)) return out;                       // spread below 30 deg
+    const double ct = std::clamp(cone.axis.dot(v) / dist, -1.0, 1.0);  // cos(toward)
     const double st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
-    const double ss = box_radius[t] / dist, cs = std::sqrt(1.0 - ss * ss);  // spread
-    const double ch = cone_cos[t], sh = cone_sin[t];
+    const double ss = cone.radius / dist, cs = std::sqrt(1.0 - ss * ss);  // spread
+    const double ch = cone.cos, sh = cone.sin;
     // The sines near 0 lose up to 1e-8 rad to rounding (sqrt of 1 - c^2): margins of 1e-6 in
     // the cosines are far above it.
     constexpr double kMargin = 1e-6;
@@ -229,9 +241,13 @@ struct SimulationScene::Impl {
     if (!(ct > 0.0 && ch > 0.0)) return out;
     const double c1 = ct * ch - st * sh, s1 = st * ch + ct * sh;
     const double cb = c1 * cs - s1 * ss;
-    out.min_cos = normal_min[t] * cb - kMargin;
-    out.max_distance = (dist + box_radius[t]) * (1.0 + 1e-12);
+    out.min_cos = cone.normal_min * cb - kMargin;
+    out.max_distance = (dist + cone.radius) * (1.0 + 1e-12);
     return out;
+  }
+  [[nodiscard]] CellSight cell_sight(std::size_t t, const Vec3& origin,
+                                     double cos_theta_max) const {
+    return sight(cell_cone[t], origin, cos_theta_max);
   }
 
   void build_blocks() {  // the cells are in block-major order: a block is a range of them
@@ -396,8 +412,9 @@ struct SimulationScene::Impl {
   }
 
   /// visit_sphere for a large sphere (a view's), a block of cells at a time: a block farther than
-  /// the radius, or that classify(lo, hi) puts outside, is skipped whole; visit(t, b, e, whole,
-  /// side) gets the classification of the cell's block (never kOutside). Cells in block order.
+  /// the radius, or that classify(k) puts outside (k: the block's index), is skipped whole;
+  /// visit(t, b, e, whole, side) gets the classification of the cell's block (never kOutside).
+  /// Cells in block order.
   template <class Classify, class Visit>
   void visit_blocks(const CellTable& table, const Vec3& c, double radius, Classify&& classify,
                     Visit&& visit) const {
@@ -407,7 +424,7 @@ struct SimulationScene::Impl {
     const bool identity = table.slot.empty();
     for (std::size_t k = 0; k + 1 < blk_start.size(); ++k) {
       if (box_reach(blk_lo[k], blk_hi[k], c).near2 > r2_out) continue;
-      const auto side = classify(blk_lo[k], blk_hi[k]);
+      const auto side = classify(k);
       if (side == decltype(side)::kOutside) continue;
       for (std::uint32_t t = blk_start[k]; t < blk_start[k + 1]; ++t) {
         const std::uint32_t u = identity ? t : table.slot[t];
@@ -656,10 +673,16 @@ class ViewSimulator {
                  ? Fate::kPass
                  : Fate::kBeyond;
     };
-    // Blocks of cells outside the projector's frustum are skipped whole (without a projector,
-    // blocks are not classified).
-    const auto classify_block = [&](const Vec3& lo, const Vec3& hi) {
-      return proj ? proj->classify_box(lo, hi) : Side::kPartial;
+    // Blocks of cells outside the projector's frustum, or whose normal cone faces away from it,
+    // are skipped whole: the projector fails every point, so nothing is alive or counted
+    // (without a projector, blocks are not classified).
+    const auto classify_block = [&](std::size_t k) {
+      if (!proj) return Side::kPartial;
+      const Side side = proj->classify_box(scene_.blk_lo[k], scene_.blk_hi[k]);
+      if (side == Side::kOutside) return side;
+      return scene_.sight(scene_.blk_cone[k], proj->origin(), cos_theta_max).faces_away
+                 ? Side::kOutside
+                 : side;
     };
     scene_.visit_blocks(
         table_, centre, sphere_.radius, classify_block,
