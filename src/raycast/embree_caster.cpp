@@ -11,6 +11,7 @@
 #include <mutex>
 #include <numeric>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "raycast/caster_common.hpp"
@@ -60,7 +61,7 @@ class FtzDazScope {
 };
 
 // 10-bit spread for a 30-bit Morton code.
-std::uint32_t spread_bits(std::uint32_t x) {
+constexpr std::uint32_t spread_bits(std::uint32_t x) {
   x &= 0x3ffu;
   x = (x | (x << 16)) & 0x030000ffu;
   x = (x | (x << 8)) & 0x0300f00fu;
@@ -69,26 +70,46 @@ std::uint32_t spread_bits(std::uint32_t x) {
   return x;
 }
 
+// spread_bits of every 10-bit value, looked up instead of computed per coordinate.
+constexpr std::array<std::uint32_t, 1024> kSpread = [] {
+  std::array<std::uint32_t, 1024> t{};
+  for (std::uint32_t x = 0; x < 1024; ++x) t[x] = spread_bits(x);
+  return t;
+}();
+
 constexpr std::size_t kSortThreshold = 64;  // below this a batch is traced in the given order
 
 // Indices 0..n-1 ordered by key, ties by ascending index (the order std::sort gives the pairs
-// (key, index)): a stable least-significant-digit radix sort on 11-bit digits, skipping the high
-// digits no key uses.
-std::vector<std::uint32_t> order_by_key(std::span<const std::uint32_t> key) {
-  const std::size_t n = key.size();
-  std::vector<std::uint32_t> order(n), next(n);
-  std::iota(order.begin(), order.end(), 0u);
+// (key, index)): a stable least-significant-digit radix sort on 11-bit digits of the packed
+// items key << 32 | index (sequential reads, no gather of keys by index), the histograms of every
+// digit counted in one pass, the high digits no key uses skipped.
+template <class KeyOf>  // std::uint32_t key_of(std::size_t i)
+std::vector<std::uint32_t> order_by_key(std::size_t n, KeyOf&& key_of) {
+  std::vector<std::uint64_t> items(n), next(n);
   std::uint32_t used = 0;
-  for (const std::uint32_t k : key) used |= k;
-  constexpr int kDigit = 11;
-  constexpr std::uint32_t kMask = (1u << kDigit) - 1;
-  for (int shift = 0; shift < 32 && (used >> shift) != 0; shift += kDigit) {
-    std::array<std::uint32_t, kMask + 2> start{};
-    for (const std::uint32_t i : order) ++start[((key[i] >> shift) & kMask) + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    for (const std::uint32_t i : order) next[start[(key[i] >> shift) & kMask]++] = i;
-    order.swap(next);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t key = key_of(i);
+    items[i] = std::uint64_t{key} << 32 | i;
+    used |= key;
   }
+  constexpr int kDigit = 11;
+  constexpr int kMaxPasses = (32 + kDigit - 1) / kDigit;
+  constexpr std::uint64_t kMask = (1u << kDigit) - 1;
+  int passes = 0;
+  while (passes < kMaxPasses && (used >> (passes * kDigit)) != 0) ++passes;
+  std::array<std::array<std::uint32_t, kMask + 1>, kMaxPasses> start{};
+  for (const std::uint64_t x : items) {
+    for (int p = 0; p < passes; ++p) ++start[p][(x >> (32 + p * kDigit)) & kMask];
+  }
+  for (int p = 0; p < passes; ++p) {
+    std::uint32_t sum = 0;
+    for (std::uint32_t& c : start[p]) sum += std::exchange(c, sum);
+    const int shift = 32 + p * kDigit;
+    for (const std::uint64_t x : items) next[start[p][(x >> shift) & kMask]++] = x;
+    items.swap(next);
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(items[i]);
   return order;
 }
 
@@ -301,14 +322,12 @@ class EmbreeCaster final : public RayCaster {
     const Vec3 size = box.size();
     Vec3 scale;
     for (int c = 0; c < 3; ++c) scale[c] = size[c] > 0.0 ? 1023.0 / size[c] : 0.0;
-    std::vector<std::uint32_t> key(targets.size());
-    for (std::size_t i = 0; i < targets.size(); ++i) {
+    return order_by_key(targets.size(), [&](std::size_t i) {
       const Vec3 q = (targets[i] - box.min).cwiseProduct(scale);
-      key[i] = spread_bits(static_cast<std::uint32_t>(q[0])) |
-               (spread_bits(static_cast<std::uint32_t>(q[1])) << 1) |
-               (spread_bits(static_cast<std::uint32_t>(q[2])) << 2);
-    }
-    return order_by_key(key);
+      return kSpread[static_cast<std::uint32_t>(q[0]) & 0x3ffu] |
+             (kSpread[static_cast<std::uint32_t>(q[1]) & 0x3ffu] << 1) |
+             (kSpread[static_cast<std::uint32_t>(q[2]) & 0x3ffu] << 2);
+    });
   }
 
   // Indices of the targets ordered by the direction from `origin`: a 2-D Morton curve over the
@@ -343,13 +362,11 @@ class EmbreeCaster final : public RayCaster {
       x = (x | (x << 1)) & 0x55555555u;
       return x;
     };
-    std::vector<std::uint32_t> key(targets.size());
-    for (std::size_t i = 0; i < targets.size(); ++i) {
+    return order_by_key(targets.size(), [&](std::size_t i) {
       const auto qx = static_cast<std::uint64_t>((uv[i][0] - lo[0]) * scale[0]);
       const auto qy = static_cast<std::uint64_t>((uv[i][1] - lo[1]) * scale[1]);
-      key[i] = static_cast<std::uint32_t>(spread16(qx) | (spread16(qy) << 1));
-    }
-    return order_by_key(key);
+      return static_cast<std::uint32_t>(spread16(qx) | (spread16(qy) << 1));
+    });
   }
 
   // Float ray of the segment k: origin relative to the scene centre, unit direction, tfar in
@@ -398,6 +415,14 @@ class EmbreeCaster final : public RayCaster {
                      RTCIntersectContext& context) const {
     alignas(64) RTCRay16 packet;
     alignas(64) int valid[16];
+    // The fields Embree only reads and every ray shares, once (occluded() writes only tfar).
+    for (std::size_t lane = 0; lane < 16; ++lane) {
+      packet.tnear[lane] = 0.0f;
+      packet.time[lane] = 0.0f;
+      packet.mask[lane] = 0xffffffffu;
+      packet.id[lane] = 0;
+      packet.flags[lane] = 0;
+    }
     for (std::size_t base = 0; base < n; base += 16) {
       const std::size_t count = std::min<std::size_t>(16, n - base);
       bool any = false;
@@ -413,12 +438,7 @@ class EmbreeCaster final : public RayCaster {
         packet.dir_x[lane] = live ? ray.d[0] : 1.0f;
         packet.dir_y[lane] = ray.d[1];
         packet.dir_z[lane] = ray.d[2];
-        packet.tnear[lane] = 0.0f;
         packet.tfar[lane] = live ? ray.tfar : 0.0f;
-        packet.time[lane] = 0.0f;
-        packet.mask[lane] = 0xffffffffu;
-        packet.id[lane] = 0;
-        packet.flags[lane] = 0;
       }
       if (any) rtcOccluded16(valid, scene_, &context, &packet);
       for (std::size_t lane = 0; lane < count; ++lane) {

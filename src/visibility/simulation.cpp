@@ -729,28 +729,36 @@ class ViewSimulator {
             buf.pass.resize(buf.pass.size() + added * nc, 1);
             return;
           }
+          // Point by point, into room made for every point of the cell (trimmed after): plain
+          // stores instead of a push_back per result.
+          const std::size_t alive0 = buf.alive.size(), pass0 = buf.pass.size();
+          buf.alive.resize(alive0 + (e - b));
+          buf.pass.resize(pass0 + std::size_t(e - b) * nc);
+          std::uint32_t* alive_out = buf.alive.data() + alive0;
+          std::uint8_t* pass_out = buf.pass.data() + pass0;
+          std::size_t kept = 0, candidates = 0;
           for (std::uint32_t j = b; j < e; ++j) {
-            const std::uint32_t i = identity ? j : table_.items[j];
             const Vec3& p = table_.pos[j];
             if (!whole && (p - centre).squaredNorm() > r2) continue;
             const Vec3& n = table_.nrm[j];
             if (proj) {
               if (!test(*proj, pf, p, n)) continue;
-              ++stats.candidates;
+              ++candidates;
             }
+            std::uint8_t* row = pass_out + kept * nc;
             std::size_t ok = 0;
             for (std::size_t c = 0; c < nc; ++c) {
               const bool v = test(cams[c], fate[c], p, n);
-              buf.pass.push_back(v ? 1 : 0);
+              row[c] = v ? 1 : 0;
               ok += v ? 1 : 0;
             }
-            stats.candidates += ok;
-            if (any ? ok == 0 : ok != nc) {
-              buf.pass.resize(buf.pass.size() - nc);
-              continue;
-            }
-            buf.alive.push_back(i);
+            candidates += ok;
+            if (any ? ok == 0 : ok != nc) continue;  // its row is overwritten by the next
+            alive_out[kept++] = identity ? j : table_.items[j];
           }
+          stats.candidates += candidates;
+          buf.alive.resize(alive0 + kept);
+          buf.pass.resize(pass0 + kept * nc);
         });
   }
 
