@@ -45,6 +45,7 @@ struct SimulationScene::Impl {
   std::vector<std::uint32_t> by_key;
   std::vector<std::size_t> sorted_key;
   std::vector<Vec3> box_lo, box_hi;
+  std::size_t max_cell = 0;  // the most points in one cell
   // Blocks of kBlock^3 grid cells, for culling a view's cells a block at a time (block key
   // ascending): block k holds the non-empty cells [blk_start[k], blk_start[k+1]), inside the box
   // [blk_lo[k], blk_hi[k]] (the union of their tight boxes).
@@ -135,6 +136,7 @@ struct SimulationScene::Impl {
       normals[k] = points.normals[original[k]];
     }
     for (std::size_t t = 0; t < occ_key.size(); ++t) {
+      max_cell = std::max<std::size_t>(max_cell, occ_start[t + 1] - occ_start[t]);
       Vec3 lo = positions[occ_start[t]], hi = lo;
       for (std::uint32_t i = occ_start[t] + 1; i < occ_start[t + 1]; ++i) {
         lo = lo.cwiseMin(positions[i]);
@@ -534,10 +536,12 @@ struct Buffers {
   std::vector<std::uint32_t> pending;  // positions in `alive` not yet decided
   std::vector<Vec3> targets;
   std::vector<std::uint8_t> hidden;
-  std::vector<std::uint8_t> seen;    // per alive: a camera saw it (fusion any)
-  std::vector<std::uint8_t> gone;    // per alive: hidden from the projector
-  std::vector<std::uint32_t> later;  // batch entries cast after the likely hidden ones
-  std::vector<std::uint64_t> bits;   // one bit per point (original order), all zero at rest
+  std::vector<std::uint8_t> seen;         // per alive: a camera saw it (fusion any)
+  std::vector<std::uint8_t> gone;         // per alive: hidden from the projector
+  std::vector<std::uint32_t> later;       // batch entries cast after the likely hidden ones
+  std::vector<std::uint64_t> bits;        // one bit per point (original order), all zero at rest
+  std::vector<std::uint32_t> cell_alive;  // cheap tests: one cell's survivors (max_cell)
+  std::vector<std::uint8_t> cell_pass;    // and their per-camera results (max_cell x cameras)
 };
 
 struct ViewStats {
@@ -642,6 +646,10 @@ class ViewSimulator {
     const double cos_theta_max = std::cos(spec_.theta_max);
     buf.alive.clear();
     buf.pass.clear();
+    if (buf.cell_alive.size() < scene_.max_cell) {
+      buf.cell_alive.resize(scene_.max_cell);
+      buf.cell_pass.resize(scene_.max_cell * nc);
+    }
     std::array<Fate, 8> fate_small{};
     std::vector<Fate> fate_big;
     Fate* fate = fate_small.data();
@@ -729,13 +737,10 @@ class ViewSimulator {
             buf.pass.resize(buf.pass.size() + added * nc, 1);
             return;
           }
-          // Point by point, into room made for every point of the cell (trimmed after): plain
-          // stores instead of a push_back per result.
-          const std::size_t alive0 = buf.alive.size(), pass0 = buf.pass.size();
-          buf.alive.resize(alive0 + (e - b));
-          buf.pass.resize(pass0 + std::size_t(e - b) * nc);
-          std::uint32_t* alive_out = buf.alive.data() + alive0;
-          std::uint8_t* pass_out = buf.pass.data() + pass0;
+          // Point by point into the thread's scratch room for a cell (plain stores), appended
+          // when some point survives.
+          std::uint32_t* alive_out = buf.cell_alive.data();
+          std::uint8_t* pass_out = buf.cell_pass.data();
           std::size_t kept = 0, candidates = 0;
           for (std::uint32_t j = b; j < e; ++j) {
             const Vec3& p = table_.pos[j];
@@ -757,8 +762,10 @@ class ViewSimulator {
             alive_out[kept++] = identity ? j : table_.items[j];
           }
           stats.candidates += candidates;
-          buf.alive.resize(alive0 + kept);
-          buf.pass.resize(pass0 + kept * nc);
+          if (kept > 0) {
+            buf.alive.insert(buf.alive.end(), alive_out, alive_out + kept);
+            buf.pass.insert(buf.pass.end(), pass_out, pass_out + kept * nc);
+          }
         });
   }
 
