@@ -1,6 +1,7 @@
 #include "sightline/sensor/scanner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -153,26 +154,30 @@ PreparedDevice::PreparedDevice(const Frustum& frustum, const Pose& world_T_devic
       cos_theta_max_(std::cos(spec.theta_max)),
       dphi_(frustum.angular_resolution()),
       delta_max_(spec.delta_max),
-      cos2_theta_max_margin_(cos_theta_max_ * cos_theta_max_ * (1.0 - 1e-9)) {}
+      cos2_theta_max_margin_(cos_theta_max_ * cos_theta_max_ * (1.0 - 1e-9)) {
+  // The six frustum tests of classify_box() as linear forms a.d + offset <= 0 of d = p - origin.
+  const Vec3 rz = rt_.row(2).transpose();
+  const Vec3 rx = rt_.row(0).transpose(), ry = rt_.row(1).transpose();
+  const std::array<Vec3, 6> a = {Vec3(-rz),
+                                 Vec3(rz),
+                                 Vec3(rx - tan_half_x_ * rz),
+                                 Vec3(-rx - tan_half_x_ * rz),
+                                 Vec3(ry - tan_half_y_ * rz),
+                                 Vec3(-ry - tan_half_y_ * rz)};
+  const std::array<double, 6> offset = {z_near_, -z_far_, 0.0, 0.0, 0.0, 0.0};
+  for (std::size_t k = 0; k < 6; ++k) forms_[k] = {a[k], a[k].cwiseAbs(), offset[k]};
+}
 
 PreparedDevice::BoxSide PreparedDevice::classify_box(const Vec3& lo, const Vec3& hi,
                                                      double margin) const {
   // Each frustum test is a linear form f(d) <= 0 of d = p - origin: f(p) over the box is
   // f(centre) +- sum |a_k| h_k.
   const Vec3 c = 0.5 * (lo + hi) - origin_, h = 0.5 * (hi - lo);
-  const Vec3 rz = rt_.row(2).transpose();
-  const Vec3 rx = rt_.row(0).transpose(), ry = rt_.row(1).transpose();
   bool inside = true;
-  const auto form = [&](const Vec3& a, double offset) {  // f(d) = a.d + offset
-    const double mid = a.dot(c) + offset, spread = a.cwiseAbs().dot(h);
-    if (mid - spread > margin) return false;  // every point fails this test
+  for (const Form& f : forms_) {
+    const double mid = f.a.dot(c) + f.offset, spread = f.abs_a.dot(h);
+    if (mid - spread > margin) return BoxSide::kOutside;  // every point fails this test
     if (mid + spread > -margin) inside = false;
-    return true;
-  };
-  if (!form(-rz, z_near_) || !form(rz, -z_far_) || !form(rx - tan_half_x_ * rz, 0.0) ||
-      !form(-rx - tan_half_x_ * rz, 0.0) || !form(ry - tan_half_y_ * rz, 0.0) ||
-      !form(-ry - tan_half_y_ * rz, 0.0)) {
-    return BoxSide::kOutside;
   }
   return inside ? BoxSide::kInside : BoxSide::kPartial;
 }

@@ -4,6 +4,7 @@
 // +x along the stereo baseline, +y = z x x.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -173,6 +174,11 @@ class PreparedDevice {
   Vec3 origin_;
   double z_near_, z_far_, tan_half_x_, tan_half_y_, cos_theta_max_, dphi_, delta_max_;
   double cos2_theta_max_margin_;  // cos^2(theta_max) (1 - 1e-9)
+  struct Form {                   // a frustum test of classify_box(): a.d + offset <= 0
+    Vec3 a, abs_a;
+    double offset;
+  };
+  std::array<Form, 6> forms_;
 };
 
 /// A short word for a PointCheck value ("visible", "too near", ...), for messages and reports.
