@@ -21,6 +21,12 @@ if(TARGET sightline_pipeline)
   add_executable(bench_simulation bench_simulation.cpp)
   target_compile_definitions(bench_simulation PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(bench_simulation PRIVATE sightline_pipeline sightline_warnings)
+  # The packet order of the simulation's rays (docs/raycast.md): the private strategy switch.
+  add_executable(bench_ray_order bench_ray_order.cpp)
+  target_include_directories(bench_ray_order PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(bench_ray_order PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_ray_order PRIVATE sightline_pipeline sightline_raycast
+                                                sightline_warnings)
 endif()
 if(TARGET sightline_pipeline AND TARGET sightline_cad)
   # CAD input's cost against its STL (docs/cad.md): a generated STEP part, tessellated and planned.
