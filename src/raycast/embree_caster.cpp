@@ -83,16 +83,10 @@ constexpr std::size_t kSortThreshold = 64;  // below this a batch is traced in t
 // (key, index)): a stable least-significant-digit radix sort on 11-bit digits of the packed
 // items key << 32 | index (sequential reads, no gather of keys by index), the histograms of every
 // digit counted in one pass, the high digits no key uses skipped.
-template <class KeyOf>  // std::uint32_t key_of(std::size_t i)
-std::vector<std::uint32_t> order_by_key(std::size_t n, KeyOf&& key_of) {
-  std::vector<std::uint64_t> items(n), next(n);
-  std::uint32_t used = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t key = key_of(i);
-    items[i] = std::uint64_t{key} << 32 | i;
-    used |= key;
-  }
-  constexpr int kDigit = 11;
+// One stable LSD pass structure for a digit width: every digit's histogram counted in one read of
+// the items, then a scatter per digit some key uses. Sorts `items` (packed key << 32 | index).
+template <int kDigit>
+void radix_sort_keys(std::vector<std::uint64_t>& items, std::uint32_t used) {
   constexpr int kMaxPasses = (32 + kDigit - 1) / kDigit;
   constexpr std::uint64_t kMask = (1u << kDigit) - 1;
   int passes = 0;
@@ -101,12 +95,31 @@ std::vector<std::uint32_t> order_by_key(std::size_t n, KeyOf&& key_of) {
   for (const std::uint64_t x : items) {
     for (int p = 0; p < passes; ++p) ++start[p][(x >> (32 + p * kDigit)) & kMask];
   }
+  std::vector<std::uint64_t> next(items.size());
   for (int p = 0; p < passes; ++p) {
     std::uint32_t sum = 0;
     for (std::uint32_t& c : start[p]) sum += std::exchange(c, sum);
     const int shift = 32 + p * kDigit;
     for (const std::uint64_t x : items) next[start[p][(x >> shift) & kMask]++] = x;
     items.swap(next);
+  }
+}
+
+template <class KeyOf>  // std::uint32_t key_of(std::size_t i)
+std::vector<std::uint32_t> order_by_key(std::size_t n, KeyOf&& key_of) {
+  std::vector<std::uint64_t> items(n);
+  std::uint32_t used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t key = key_of(i);
+    items[i] = std::uint64_t{key} << 32 | i;
+    used |= key;
+  }
+  // A stable sort gives the same order whatever the digit width: small batches take 8-bit
+  // digits (a pass more, but histograms of 256 counts instead of 2048 to clear and sum).
+  if (n < 8192) {
+    radix_sort_keys<8>(items, used);
+  } else {
+    radix_sort_keys<11>(items, used);
   }
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(items[i]);
