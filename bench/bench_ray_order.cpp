@@ -15,16 +15,12 @@
 #include <string>
 #include <vector>
 
+#include "bench_views.hpp"
 #include "raycast/embree_baseline.hpp"
-#include "sightline/core/random.hpp"
 #include "sightline/pipeline/part.hpp"
 
 using namespace sightline;
-
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using bench::median;
 
 int main(int argc, char** argv) {
   const std::string path =
@@ -49,20 +45,9 @@ int main(int argc, char** argv) {
       raycast_detail::make_embree_caster(part.mesh(), {}, EmbreeStrategy::kPacket16DirSorted);
   const SimulationScene by_position(pts, *morton_caster);
   const SimulationScene by_direction(pts, *direction_caster);
-  const double r_mid =
-      0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
   SimulationOptions sim;
   sim.threads = 2;
-
-  Rng rng(42);
-  std::vector<Pose> views;
-  while (views.size() < num_views) {
-    const std::size_t i = uniform_index(rng, pts.size());
-    const Pose v = pose_looking_along(pts.positions[i] + r_mid * pts.normals[i], -pts.normals[i],
-                                      6.283185307 * uniform01(rng));
-    if (simulate_views(by_position, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0)
-      views.push_back(v);
-  }
+  const std::vector<Pose> views = bench::random_views(by_position, scanner, num_views);
   std::vector<double> t_pos, t_dir, ratio;
   bool identical = true;
   std::size_t rays = 0;

@@ -9,15 +9,11 @@
 #include <filesystem>
 #include <vector>
 
-#include "sightline/core/random.hpp"
+#include "bench_views.hpp"
 #include "sightline/pipeline/part.hpp"
 
 using namespace sightline;
-
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using bench::median;
 
 int main(int argc, char** argv) {
   const std::string path =
@@ -32,20 +28,7 @@ int main(int argc, char** argv) {
   const SurfacePoints& pts = part.points();
   const SimulationScene& scene = part.scene();
   const ScannerModel& scanner = part.scanner();
-  const double r_mid =
-      0.5 * (scanner.reference_frustum().z_near + scanner.reference_frustum().z_far);
-  SimulationOptions sim;
-  sim.threads = 1;
-
-  Rng rng(42);
-  std::vector<Pose> views;
-  while (views.size() < 100) {
-    const std::size_t i = uniform_index(rng, pts.size());
-    const Pose v = pose_looking_along(pts.positions[i] + r_mid * pts.normals[i], -pts.normals[i],
-                                      6.283185307 * uniform01(rng));
-    if (simulate_views(scene, scanner, std::vector<Pose>{v}, sim).visible_counts[0] > 0)
-      views.push_back(v);
-  }
+  const std::vector<Pose> views = bench::random_views(scene, scanner, 100);
   std::size_t rays = 0;
   auto per_view = [&](int threads) {
     SimulationOptions o;

@@ -79,12 +79,9 @@ constexpr std::array<std::uint32_t, 1024> kSpread = [] {
 
 constexpr std::size_t kSortThreshold = 64;  // below this a batch is traced in the given order
 
-// Indices 0..n-1 ordered by key, ties by ascending index (the order std::sort gives the pairs
-// (key, index)): a stable least-significant-digit radix sort on 11-bit digits of the packed
-// items key << 32 | index (sequential reads, no gather of keys by index), the histograms of every
-// digit counted in one pass, the high digits no key uses skipped.
-// One stable LSD pass structure for a digit width: every digit's histogram counted in one read of
-// the items, then a scatter per digit some key uses. Sorts `items` (packed key << 32 | index).
+// Sorts `items` (packed key << 32 | index) by key, stably: a least-significant-digit radix sort
+// on kDigit-bit digits, every digit's histogram counted in one read of the items, then a scatter
+// per digit some key uses (`used`: the OR of the keys).
 template <int kDigit>
 void radix_sort_keys(std::vector<std::uint64_t>& items, std::uint32_t used) {
   constexpr int kMaxPasses = (32 + kDigit - 1) / kDigit;
@@ -105,6 +102,9 @@ void radix_sort_keys(std::vector<std::uint64_t>& items, std::uint32_t used) {
   }
 }
 
+// Indices 0..n-1 ordered by key_of(i), ties by ascending index (the order std::sort gives the
+// pairs (key, index)). The items are packed, so the passes read them in sequence instead of
+// gathering keys by index.
 template <class KeyOf>  // std::uint32_t key_of(std::size_t i)
 std::vector<std::uint32_t> order_by_key(std::size_t n, KeyOf&& key_of) {
   std::vector<std::uint64_t> items(n);

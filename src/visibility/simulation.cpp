@@ -646,10 +646,8 @@ class ViewSimulator {
     const double cos_theta_max = std::cos(spec_.theta_max);
     buf.alive.clear();
     buf.pass.clear();
-    if (buf.cell_alive.size() < scene_.max_cell) {
-      buf.cell_alive.resize(scene_.max_cell);
-      buf.cell_pass.resize(scene_.max_cell * nc);
-    }
+    if (buf.cell_alive.size() < scene_.max_cell) buf.cell_alive.resize(scene_.max_cell);
+    if (buf.cell_pass.size() < scene_.max_cell * nc) buf.cell_pass.resize(scene_.max_cell * nc);
     std::array<Fate, 8> fate_small{};
     std::vector<Fate> fate_big;
     Fate* fate = fate_small.data();
