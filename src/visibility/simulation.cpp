@@ -768,86 +768,22 @@ class ViewSimulator {
   }
 
   /// Casts the rays the fusion needs for buf.alive and writes the measured points to `column`.
-  /// need > 0: casts in chunks and returns false as soon as fewer than `need` of the points can
-  /// still be measured (`possible` counts the alive points not yet ruled out by a ray).
+  /// need > 0: bounded_line_of_sight (returns false as soon as fewer than `need` of the points
+  /// can still be measured; the hints apply).
   bool line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
                      std::vector<std::uint32_t>& column, std::size_t need,
                      const SightHints& hints = {}) const {
-    const std::vector<std::uint8_t>* likely_hidden = need > 0 ? hints.likely_hidden : nullptr;
+    if (need > 0) return bounded_line_of_sight(d, buf, stats, column, need, hints);
     const std::size_t nc = scanner_.cameras.size();
     const bool any = scanner_.fusion == CameraFusion::kAny;
-    const std::optional<PreparedDevice>& proj = d.proj;
-    const std::vector<PreparedDevice>& cams = d.cams;
-    std::size_t possible = buf.alive.size();
-    if (possible < need) return false;
-    // Casts buf.batch from `origin`; after each chunk, `ruled_out(b)` says whether the hidden
-    // batch entry b rules its point out. False when the bound fell below `need`.
-    std::size_t cast_upto = 0;  // entries of buf.batch cast by the last cast_bounded
-    const auto cast_bounded = [&](const Vec3& origin, auto&& ruled_out) {
-      cast_upto = 0;
-      if (need == 0) {
-        cast(origin, buf, stats);
-        cast_upto = buf.batch.size();
-        return true;
-      }
-      if (likely_hidden != nullptr) {
-        // The likely hidden first (a stable partition: the order stays a function of the data).
-        buf.later.clear();
-        std::size_t w = 0;
-        for (const std::uint32_t k : buf.batch) {
-          if ((*likely_hidden)[scene_.original[buf.alive[k]]]) {
-            buf.batch[w++] = k;
-          } else {
-            buf.later.push_back(k);
-          }
-        }
-        std::copy(buf.later.begin(), buf.later.end(), buf.batch.begin() + std::ptrdiff_t(w));
-      }
-      prepare_targets(buf);
-      // No check can fail before `possible - need + 1` more rays are hidden: a chunk is that
-      // long, and at least kChunk (full packets, few calls).
-      constexpr std::size_t kChunk = 256;
-      for (std::size_t lo = 0; lo < buf.batch.size();) {
-        const std::size_t hi =
-            std::min(buf.batch.size(), lo + std::max(kChunk, possible - need + 1));
-        cast_range(origin, buf, stats, lo, hi);
-        cast_upto = hi;
-        for (std::size_t b = lo; b < hi; ++b) possible -= buf.hidden[b] && ruled_out(b) ? 1 : 0;
-        if (possible < need) return false;
-        lo = hi;
-      }
-      return true;
-    };
     // Line of sight of the projector for every survivor; drop the hidden ones.
-    if (proj && !buf.alive.empty()) {
-      buf.gone.assign(buf.alive.size(), 0);
-      const std::vector<std::uint8_t>* known = need > 0 ? hints.projector_known : nullptr;
-      if (known == nullptr) {
-        buf.batch.resize(buf.alive.size());
-        std::iota(buf.batch.begin(), buf.batch.end(), 0u);
-      } else {  // rays already cast from this origin decide at once; the others are cast
-        buf.batch.clear();
-        for (std::uint32_t k = 0; k < buf.alive.size(); ++k) {
-          const std::uint8_t s = (*known)[scene_.original[buf.alive[k]]];
-          if (s == 0) {
-            buf.batch.push_back(k);
-          } else if (s == 2) {
-            buf.gone[k] = 1;
-            --possible;
-          }
-        }
-        if (possible < need) return false;
-      }
-      const bool complete = cast_bounded(proj->origin(), [](std::size_t) { return true; });
-      if (hints.learned != nullptr && need > 0) {
-        for (std::size_t b = 0; b < cast_upto; ++b)
-          hints.learned->emplace_back(scene_.original[buf.alive[buf.batch[b]]], buf.hidden[b]);
-      }
-      if (!complete) return false;
-      for (std::size_t b = 0; b < buf.batch.size(); ++b) buf.gone[buf.batch[b]] = buf.hidden[b];
+    if (d.proj && !buf.alive.empty()) {
+      buf.batch.resize(buf.alive.size());
+      std::iota(buf.batch.begin(), buf.batch.end(), 0u);
+      cast(d.proj->origin(), buf, stats);
       std::size_t w = 0;
       for (std::size_t k = 0; k < buf.alive.size(); ++k) {
-        if (buf.gone[k]) continue;
+        if (buf.hidden[k]) continue;
         buf.alive[w] = buf.alive[k];
         std::copy_n(buf.pass.begin() + k * nc, nc, buf.pass.begin() + w * nc);
         ++w;
@@ -855,7 +791,6 @@ class ViewSimulator {
       buf.alive.resize(w);
       buf.pass.resize(w * nc);
     }
-
     // Cameras in order. Fusion any: a camera casts only for points no earlier camera saw and that
     // pass its cheap tests. Fusion all: every camera casts for the points still standing.
     buf.pending.resize(buf.alive.size());
@@ -866,17 +801,7 @@ class ViewSimulator {
       for (const std::uint32_t k : buf.pending) {
         if (buf.pass[k * nc + c]) buf.batch.push_back(k);
       }
-      // A point hidden from camera c is out under fusion all; under any, unless a later camera
-      // passed its cheap tests.
-      const bool cast_ok = cast_bounded(cams[c].origin(), [&](std::size_t b) {
-        if (!any) return true;
-        const std::uint32_t k = buf.batch[b];
-        for (std::size_t later = c + 1; later < nc; ++later) {
-          if (buf.pass[k * nc + later]) return false;
-        }
-        return true;
-      });
-      if (!cast_ok) return false;
+      cast(d.cams[c].origin(), buf, stats);
       std::size_t w = 0;
       if (any) {
         for (std::size_t b = 0; b < buf.batch.size(); ++b) {
@@ -896,8 +821,112 @@ class ViewSimulator {
       }
       buf.pending.resize(w);
     }
+    write_column(buf, column);
+    return true;
+  }
 
-    // The column: original indices, ascending (a bitmap over the points, then a scan).
+  /// line_of_sight with need > 0: the projector's rays first, then the cameras' a chunk of points
+  /// at a time, each point of a chunk by every camera ray the fusion needs for it, so that a point
+  /// hidden from the cameras counts against the view as soon as its chunk is cast. Returns false
+  /// as soon as fewer than `need` points can still be measured (`possible` counts the alive points
+  /// not yet ruled out). A view that completes casts exactly the rays of the full path (a point's
+  /// rays do not depend on the order the points go in).
+  bool bounded_line_of_sight(const Prepared& d, Buffers& buf, ViewStats& stats,
+                             std::vector<std::uint32_t>& column, std::size_t need,
+                             const SightHints& hints) const {
+    const std::size_t n = buf.alive.size(), nc = scanner_.cameras.size();
+    const bool any = scanner_.fusion == CameraFusion::kAny;
+    std::size_t possible = n;
+    if (possible < need) return false;
+    // gone: ruled out; seen (fusion any): a camera saw it.
+    buf.gone.assign(n, 0);
+    buf.seen.assign(n, 0);
+    const auto out = [&](std::uint32_t k) {
+      buf.gone[k] = 1;
+      --possible;
+    };
+    // The projector's line of sight already known from its origin decides at once.
+    const std::vector<std::uint8_t>* known = d.proj ? hints.projector_known : nullptr;
+    if (known != nullptr) {
+      for (std::uint32_t k = 0; k < n; ++k) {
+        if ((*known)[scene_.original[buf.alive[k]]] == 2) out(k);
+      }
+      if (possible < need) return false;
+    }
+    // The order of the points: the likely hidden first (a stable partition: the order stays a
+    // function of the data).
+    buf.pending.clear();
+    buf.later.clear();
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const bool first =
+          hints.likely_hidden != nullptr && (*hints.likely_hidden)[scene_.original[buf.alive[k]]];
+      (first ? buf.pending : buf.later).push_back(k);
+    }
+    buf.pending.insert(buf.pending.end(), buf.later.begin(), buf.later.end());
+    // No check can fail before `possible - need + 1` more points are ruled out: a chunk holds that
+    // many points, and at least 256 (full packets, few calls), or 32 when the rays are scattered
+    // (they go one by one anyway: a view that cannot win stops sooner).
+    const std::size_t min_chunk = scattered_ ? 32 : 256;
+    const auto chunked = [&](auto&& cast_chunk) {
+      for (std::size_t lo = 0; lo < buf.pending.size();) {
+        const std::size_t hi =
+            std::min(buf.pending.size(), lo + std::max(min_chunk, possible - need + 1));
+        cast_chunk(lo, hi);
+        if (possible < need) return false;
+        lo = hi;
+      }
+      return true;
+    };
+    if (d.proj) {
+      const bool complete = chunked([&](std::size_t lo, std::size_t hi) {
+        buf.batch.clear();
+        for (std::size_t i = lo; i < hi; ++i) {
+          const std::uint32_t k = buf.pending[i];
+          if (known == nullptr || (*known)[scene_.original[buf.alive[k]]] == 0)
+            buf.batch.push_back(k);
+        }
+        cast_batch(d.proj->origin(), buf, stats);
+        for (std::size_t b = 0; b < buf.batch.size(); ++b) {
+          if (hints.learned != nullptr)
+            hints.learned->emplace_back(scene_.original[buf.alive[buf.batch[b]]], buf.hidden[b]);
+          if (buf.hidden[b]) out(buf.batch[b]);
+        }
+      });
+      if (!complete) return false;
+      std::erase_if(buf.pending, [&](std::uint32_t k) { return buf.gone[k] != 0; });
+    }
+    // A point hidden from camera c is out under fusion all; under any, unless a later camera
+    // passed its cheap tests.
+    const bool complete = chunked([&](std::size_t lo, std::size_t hi) {
+      for (std::size_t c = 0; c < nc; ++c) {
+        buf.batch.clear();
+        for (std::size_t i = lo; i < hi; ++i) {
+          const std::uint32_t k = buf.pending[i];
+          if (!buf.gone[k] && !buf.seen[k] && buf.pass[k * nc + c]) buf.batch.push_back(k);
+        }
+        cast_batch(d.cams[c].origin(), buf, stats);
+        for (std::size_t b = 0; b < buf.batch.size(); ++b) {
+          const std::uint32_t k = buf.batch[b];
+          if (!buf.hidden[b]) {
+            buf.seen[k] = any ? 1 : 0;
+            continue;
+          }
+          bool later = false;
+          for (std::size_t l = c + 1; any && l < nc && !later; ++l)
+            later = buf.pass[k * nc + l] != 0;
+          if (!later) out(k);
+        }
+      }
+    });
+    if (!complete) return false;
+    for (std::size_t k = 0; k < n; ++k) buf.seen[k] = buf.gone[k] ? 0 : 1;
+    write_column(buf, column);
+    return true;
+  }
+
+  /// column = the original indices of the alive points with buf.seen set, ascending (a bitmap
+  /// over the points, then a scan).
+  void write_column(Buffers& buf, std::vector<std::uint32_t>& column) const {
     std::size_t lo = std::numeric_limits<std::size_t>::max(), hi = 0;
     for (std::size_t k = 0; k < buf.alive.size(); ++k) {
       if (!buf.seen[k]) continue;
@@ -915,7 +944,6 @@ class ViewSimulator {
         word &= word - 1;
       }
     }
-    return true;
   }
 
   /// buf.targets and buf.hidden sized for buf.batch, the targets filled.
@@ -924,6 +952,14 @@ class ViewSimulator {
     buf.targets.resize(n);
     buf.hidden.resize(n);
     for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
+  }
+
+  /// Casts from `origin` to every entry of buf.batch on the calling thread (bounded casts; see
+  /// cast_range); buf.hidden[b] for batch[b].
+  void cast_batch(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
+    if (buf.batch.empty()) return;
+    prepare_targets(buf);
+    cast_range(origin, buf, stats, 0, buf.batch.size());
   }
 
   /// Casts batch entries [lo, hi) (targets prepared) on the calling thread (bounded casts).

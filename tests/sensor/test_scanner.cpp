@@ -277,6 +277,43 @@ TEST(PreparedDevice, ShortcutsAgreeWithThePlainFormulas) {
   EXPECT_GT(agreed, 19000);
 }
 
+TEST(PreparedDevice, ResolutionShortcutAgreesWithTheDivision) {
+  // Oracle: the resolution test as a division, dist dphi / cos(theta) > delta_max with cos(theta)
+  // = nd / dist, in the arithmetic check() used before its division-free shortcut. delta_max is
+  // set per point at that point's own delta_p times 1 + eps, eps from 1e-6 down to 0 either side,
+  // so that many points sit inside the shortcut's 1e-8 margin and take the exact path.
+  const Pose pose(Vec3(0.03, 0.02, -0.01),
+                  Quat(Eigen::AngleAxisd(0.7, Vec3(-1, 2, 2).normalized())));
+  const Frustum f = gocator_frustum();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double eps[] = {1e-6, 1e-8, 3e-9, 1e-9, 1e-10, 1e-12, 1e-15, 0.0};
+  int visible = 0, resolution = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 q(0.1 * (2 * u(rng) - 1), 0.12 * (2 * u(rng) - 1), 0.3 + 0.1 * u(rng));
+    const Vec3 p = pose.apply(q);
+    const Vec3 to_o = (pose.position - p).normalized();
+    const double theta = 65 * kDeg * u(rng);  // well inside theta_max: resolution decides
+    const Vec3 n = std::cos(theta) * to_o + std::sin(theta) * to_o.unitOrthogonal();
+    const Vec3 d = p - pose.position;
+    const double nd = -n.dot(d), dist = std::sqrt(d.squaredNorm());
+    const double cos_theta = nd / dist;
+    const double delta_p = dist * f.angular_resolution() / cos_theta;
+    MeasurementSpec spec;
+    spec.theta_max = 70 * kDeg;
+    const double e = eps[k % 8] * (k % 16 < 8 ? 1.0 : -1.0);
+    spec.delta_max = delta_p * (1.0 + e);
+    const PreparedDevice dev(f, pose, spec);
+    const bool expect = !(dist * f.angular_resolution() / cos_theta > spec.delta_max);
+    const PointCheck got = dev.check_inside_frustum(p, n);
+    EXPECT_EQ(got, expect ? PointCheck::kVisible : PointCheck::kResolution) << "point " << k;
+    visible += got == PointCheck::kVisible ? 1 : 0;
+    resolution += got == PointCheck::kResolution ? 1 : 0;
+  }
+  EXPECT_GT(visible, 9000);
+  EXPECT_GT(resolution, 7000);
+}
+
 TEST(Gocator, MatchesTableI) {
   const ScannerModel g = ScannerModel::gocator3520();
   EXPECT_EQ(g.validate(), "");

@@ -455,8 +455,11 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (i * 7919) % 3 == 0;
   ScannerModel all = any;
   all.fusion = CameraFusion::kAll;
+  ScannerModel cameras_only = any;  // no projector: the cameras' rays alone decide
+  cameras_only.projector.reset();
+  ASSERT_EQ(cameras_only.validate(), "");
   int checked = 0;
-  for (const ScannerModel* scanner : {&any, &all}) {
+  for (const ScannerModel* scanner : {&any, &all, &cameras_only}) {
     for (bool use_mask : {false, true}) {
       SimulationOptions o;
       if (use_mask) o.point_mask = mask;
@@ -479,6 +482,9 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
             EXPECT_EQ(b.index, std::optional<std::size_t>(arg))
                 << "threshold " << threshold << " threads " << threads;
             EXPECT_EQ(b.visible, top);
+            const auto want = full.visibility.column(arg);
+            EXPECT_TRUE(std::equal(b.column.begin(), b.column.end(), want.begin(), want.end()))
+                << "the winner's column, threshold " << threshold;
           }
           EXPECT_LE(b.views_cast, views.size());
           EXPECT_LE(b.rays_cast, full.rays_cast);
@@ -487,7 +493,7 @@ TEST(Simulation, BestViewIsTheExactArgmax) {
       }
     }
   }
-  EXPECT_EQ(checked, 40);
+  EXPECT_EQ(checked, 60);
   EXPECT_FALSE(best_view(scene, any, std::span<const Pose>{}, {}).index.has_value());
 }
 
