@@ -536,9 +536,9 @@ struct Buffers {
   std::vector<std::uint32_t> pending;  // positions in `alive` not yet decided
   std::vector<Vec3> targets;
   std::vector<std::uint8_t> hidden;
-  std::vector<std::uint8_t> seen;         // per alive: a camera saw it (fusion any)
-  std::vector<std::uint8_t> gone;         // per alive: hidden from the projector
-  std::vector<std::uint32_t> later;       // batch entries cast after the likely hidden ones
+  std::vector<std::uint8_t> seen;         // per alive: measured so far (then: measured)
+  std::vector<std::uint8_t> gone;         // per alive: ruled out by a ray (bounded casts)
+  std::vector<std::uint32_t> later;       // bounded casts: the points not likely hidden
   std::vector<std::uint64_t> bits;        // one bit per point (original order), all zero at rest
   std::vector<std::uint32_t> cell_alive;  // cheap tests: one cell's survivors (max_cell)
   std::vector<std::uint8_t> cell_pass;    // and their per-camera results (max_cell x cameras)
@@ -780,7 +780,7 @@ class ViewSimulator {
     if (d.proj && !buf.alive.empty()) {
       buf.batch.resize(buf.alive.size());
       std::iota(buf.batch.begin(), buf.batch.end(), 0u);
-      cast(d.proj->origin(), buf, stats);
+      cast(d.proj->origin(), buf, stats, inner_threads_, 1024);
       std::size_t w = 0;
       for (std::size_t k = 0; k < buf.alive.size(); ++k) {
         if (buf.hidden[k]) continue;
@@ -801,7 +801,7 @@ class ViewSimulator {
       for (const std::uint32_t k : buf.pending) {
         if (buf.pass[k * nc + c]) buf.batch.push_back(k);
       }
-      cast(d.cams[c].origin(), buf, stats);
+      cast(d.cams[c].origin(), buf, stats, inner_threads_, 1024);
       std::size_t w = 0;
       if (any) {
         for (std::size_t b = 0; b < buf.batch.size(); ++b) {
@@ -885,7 +885,7 @@ class ViewSimulator {
           if (known == nullptr || (*known)[scene_.original[buf.alive[k]]] == 0)
             buf.batch.push_back(k);
         }
-        cast_batch(d.proj->origin(), buf, stats);
+        cast(d.proj->origin(), buf, stats, split_threads_, 128);
         for (std::size_t b = 0; b < buf.batch.size(); ++b) {
           if (hints.learned != nullptr)
             hints.learned->emplace_back(scene_.original[buf.alive[buf.batch[b]]], buf.hidden[b]);
@@ -904,7 +904,7 @@ class ViewSimulator {
           const std::uint32_t k = buf.pending[i];
           if (!buf.gone[k] && !buf.seen[k] && buf.pass[k * nc + c]) buf.batch.push_back(k);
         }
-        cast_batch(d.cams[c].origin(), buf, stats);
+        cast(d.cams[c].origin(), buf, stats, split_threads_, 128);
         for (std::size_t b = 0; b < buf.batch.size(); ++b) {
           const std::uint32_t k = buf.batch[b];
           if (!buf.hidden[b]) {
@@ -954,37 +954,18 @@ class ViewSimulator {
     for (std::size_t b = 0; b < n; ++b) buf.targets[b] = scene_.positions[buf.alive[buf.batch[b]]];
   }
 
-  /// Casts from `origin` to every entry of buf.batch on the calling thread (bounded casts; see
-  /// cast_range); buf.hidden[b] for batch[b].
-  void cast_batch(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
-    if (buf.batch.empty()) return;
-    prepare_targets(buf);
-    cast_range(origin, buf, stats, 0, buf.batch.size());
-  }
-
-  /// Casts batch entries [lo, hi) (targets prepared) on the calling thread (bounded casts).
-  /// With split_threads_ > 1, in pieces a thread with nothing else to do may take.
-  void cast_range(const Vec3& origin, Buffers& buf, ViewStats& stats, std::size_t lo,
-                  std::size_t hi) const {
-    trace(origin, buf, lo, hi, split_threads_, 128);
-    stats.rays += hi > lo ? hi - lo : 0;
-  }
-
   /// Casts from `origin` to the alive points listed in buf.batch; buf.hidden[b] for batch[b].
-  /// With inner_threads_ > 1 (a single view), its rays are split over the threads.
-  void cast(const Vec3& origin, Buffers& buf, ViewStats& stats) const {
+  /// threads > 1 and at least two pieces of `piece` rays: the pieces run in a nested parallel loop
+  /// (idle threads steal them, busy ones run them in turn); each ray's answer is independent of
+  /// the piece it is traced in. The full path passes inner_threads_ (a single view's rays split
+  /// over the threads), the bounded one split_threads_ (views side by side, a thread done with its
+  /// own taking pieces of the other's).
+  void cast(const Vec3& origin, Buffers& buf, ViewStats& stats, int threads,
+            std::size_t piece) const {
     prepare_targets(buf);
-    trace(origin, buf, 0, buf.batch.size(), inner_threads_, 1024);
-    stats.rays += buf.batch.size();
-  }
-
-  /// Traces entries [lo, hi) of buf.targets into buf.hidden. threads > 1 and at least two pieces
-  /// of `piece` rays: the pieces run in a nested parallel loop (idle threads steal them, busy ones
-  /// run them in turn); each ray's answer is independent of the piece it is traced in.
-  void trace(const Vec3& origin, Buffers& buf, std::size_t lo, std::size_t hi, int threads,
-             std::size_t piece) const {
-    if (hi <= lo) return;
-    const std::size_t n = hi - lo;
+    const std::size_t n = buf.batch.size();
+    stats.rays += n;
+    if (n == 0) return;
     const auto range = [&](std::size_t from, std::size_t to) {
       const std::span<const Vec3> targets(buf.targets.data() + from, to - from);
       const std::span<std::uint8_t> hidden(buf.hidden.data() + from, to - from);
@@ -996,12 +977,10 @@ class ViewSimulator {
     };
     if (threads > 1 && n >= 2 * piece) {
       parallel_for((n + piece - 1) / piece, threads,
-                   [&](std::size_t b, std::size_t e) {
-                     range(lo + b * piece, std::min(hi, lo + e * piece));
-                   },
+                   [&](std::size_t b, std::size_t e) { range(b * piece, std::min(n, e * piece)); },
                    1);
     } else {
-      range(lo, hi);
+      range(0, n);
     }
   }
 

@@ -269,7 +269,9 @@ TEST(PreparedDevice, ShortcutsAgreeWithThePlainFormulas) {
     const PointCheck got = dev.check(p, n);
     visible += got == PointCheck::kVisible ? 1 : 0;
     EXPECT_EQ(got == PointCheck::kVisible, expect) << "point " << k;
-    if (in_frustum) EXPECT_EQ(dev.check_inside_frustum(p, n), got) << "point " << k;
+    if (in_frustum) {
+      EXPECT_EQ(dev.check_inside_frustum(p, n), got) << "point " << k;
+    }
     ++agreed;
   }
   EXPECT_GT(near_limit, 5000);
@@ -279,9 +281,10 @@ TEST(PreparedDevice, ShortcutsAgreeWithThePlainFormulas) {
 
 TEST(PreparedDevice, ResolutionShortcutAgreesWithTheDivision) {
   // Oracle: the resolution test as a division, dist dphi / cos(theta) > delta_max with cos(theta)
-  // = nd / dist, in the arithmetic check() used before its division-free shortcut. delta_max is
-  // set per point at that point's own delta_p times 1 + eps, eps from 1e-6 down to 0 either side,
-  // so that many points sit inside the shortcut's 1e-8 margin and take the exact path.
+  // = nd / dist, the spec's expression in double arithmetic. delta_max is set per point at that
+  // point's own delta_p times 1 + eps, eps from 1e-6 down to 0 either side, so that any shortcut
+  // of check() (its early incidence rejection, or a future division-free test with a margin)
+  // must leave the borderline answers as the division gives them.
   const Pose pose(Vec3(0.03, 0.02, -0.01),
                   Quat(Eigen::AngleAxisd(0.7, Vec3(-1, 2, 2).normalized())));
   const Frustum f = gocator_frustum();
