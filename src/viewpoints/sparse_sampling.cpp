@@ -187,7 +187,11 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   sim_options.cancel = options.cancel;
   // Perturbations are scored against the still-uncovered scored points only (their gain is all a
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
-  SimulationOptions masked = sim_options;    // on the step's scored uncovered points
+  SimulationOptions masked = sim_options;  // on the step's scored uncovered points
+  // A race's climbs share the threads: each of them simulates on its share.
+  SimulationOptions race_options = masked;
+  race_options.threads =
+      std::max(1, resolve_threads(options.threads) / std::max(1, options.starts));
   std::vector<std::uint8_t> unmasked(m, 0);  // the complement of `uncovered`
   SimulationOptions rest_options = sim_options;
   rest_options.point_mask = unmasked;
@@ -210,6 +214,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     std::vector<Pose> moves;
     std::vector<std::vector<std::uint32_t>> move_measured;  // each move's `measured`
     int rounds = 0, shrinks = 0;
+    std::size_t views_cast = 0, views_bounded = 0, rays_cast = 0;  // its best_view statistics
     [[nodiscard]] bool done(const RefinementOptions& o) const {
       return rounds > o.climb_rounds || shrinks > o.climb_shrinks;
     }
@@ -225,20 +230,20 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     c.scale = options;
     return c;
   };
-  // One round of climb c. A perturbation must measure more than `must_exceed` (at least the
-  // climb's gain) to count: a race start's last round asks for more than the leader's gain,
-  // since a start that ends at or below it is dropped whatever it did.
-  auto climb_round = [&](Climb& c, std::size_t must_exceed) {
+  // One round of climb c, simulating with `on`. A perturbation must measure more than
+  // `must_exceed` (at least the climb's gain) to count: a race start's last round asks for more
+  // than the better ranked starts' gains. A round reads the step's state and writes only its own
+  // climb, so the climbs of a race run side by side.
+  auto climb_round = [&](Climb& c, std::size_t must_exceed, const SimulationOptions& on) {
     ++c.rounds;
     const auto perturbed = refinement_perturbations(c.pose, scanner, c.scale);
     // The points hidden from the current pose are cast first by the perturbations that may lose.
     // Rolls keep the projector's origin: their projector rays are read from the climb's cache.
     const BestViewHint hint{c.pose, c.measured, &c.projector};
-    BestView best =
-        best_view(scene, scanner, perturbed, masked, std::max(c.gain, must_exceed), &hint);
-    st.views_simulated += best.views_cast;
-    st.views_bounded += perturbed.size() - best.views_cast;
-    st.rays_cast += best.rays_cast;
+    BestView best = best_view(scene, scanner, perturbed, on, std::max(c.gain, must_exceed), &hint);
+    c.views_cast += best.views_cast;
+    c.views_bounded += perturbed.size() - best.views_cast;
+    c.rays_cast += best.rays_cast;
     if (!best.index) {  // a local optimum at this scale: look closer
       ++c.shrinks;
       c.scale.shift *= options.climb_scale;
@@ -297,21 +302,42 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
     const PointSubset step_points(scene, uncovered, options.threads);  // scored by every round
     masked.subset = &step_points;
+    race_options.subset = &step_points;
 
     // A race: each start climbs race_rounds rounds; the leader (largest gain, ties: the better
-    // ranked start) climbs on to the end. One start: a single climb.
-    Climb lead = start_at(ranked[0].second);
-    for (int r = 0; r < options.race_rounds && starts > 1 && !lead.done(options); ++r) {
-      climb_round(lead, 0);
-    }
-    for (std::size_t s = 1; s < starts; ++s) {
-      Climb c = start_at(ranked[s].second);
-      for (int r = 0; r < options.race_rounds && !c.done(options); ++r) {
-        climb_round(c, r + 1 == options.race_rounds ? lead.gain : 0);
+    // ranked start) climbs on to the end. One start: a single climb. The starts climb side by
+    // side, round by round. In the last round a start must beat the gains the better ranked
+    // starts had after the round before: they end at or above those, so a start that does not
+    // beat them is dropped whatever it did (the same leader as racing one start after another).
+    std::vector<Climb> race;
+    for (std::size_t s = 0; s < starts; ++s) race.push_back(start_at(ranked[s].second));
+    std::vector<std::size_t> to_beat(starts, 0);
+    for (int r = 0; r < options.race_rounds && starts > 1; ++r) {
+      const bool last = r + 1 == options.race_rounds;
+      for (std::size_t s = 1; s < starts; ++s) {
+        to_beat[s] = last ? std::max(to_beat[s - 1], race[s - 1].gain) : 0;
       }
-      if (c.gain > lead.gain) lead = std::move(c);
+      parallel_for(starts, options.threads, [&](std::size_t b, std::size_t e) {
+        for (std::size_t s = b; s < e; ++s) {
+          if (!race[s].done(options)) climb_round(race[s], to_beat[s], race_options);
+        }
+      });
     }
-    while (!lead.done(options)) climb_round(lead, 0);
+    std::size_t leader = 0;
+    for (std::size_t s = 1; s < starts; ++s) {
+      if (race[s].gain > race[leader].gain) leader = s;
+    }
+    for (const Climb& c : race) {
+      st.views_simulated += c.views_cast;
+      st.views_bounded += c.views_bounded;
+      st.rays_cast += c.rays_cast;
+    }
+    Climb lead = std::move(race[leader]);
+    lead.views_cast = lead.views_bounded = lead.rays_cast = 0;
+    while (!lead.done(options)) climb_round(lead, 0, masked);
+    st.views_simulated += lead.views_cast;
+    st.views_bounded += lead.views_bounded;
+    st.rays_cast += lead.rays_cast;
 
     if (!lead.moves.empty()) {
       // Every pose the leader moved to becomes a candidate, simulated on all points: its measured

@@ -77,6 +77,8 @@ TEST(SparsePlanner, SameSeedSamePlanAnyThreadCount) {
               b.candidates.views[j].orientation.coeffs());
   }
   EXPECT_EQ(a.greedy.views, b.greedy.views);
+  EXPECT_EQ(a.rays_cast, b.rays_cast);  // the statistics too
+  EXPECT_EQ(a.poses_simulated, b.poses_simulated);
 }
 
 TEST(SparsePlanner, BaselinesRunAndAreEvaluatedTheSameWay) {

@@ -218,6 +218,36 @@ TEST_F(CavityBoxRefinement, RefinedColumnsAreFullSimulationsOfTheirPoses) {
   }
 }
 
+TEST_F(CavityBoxRefinement, SameCandidatesAndStatisticsOnAnyThreadCount) {
+  // The race's starts climb side by side, each on a share of the threads: the candidates and
+  // every count (rays and views cast, bounded, improved) must be those of one thread.
+  auto refine = [&](int threads) {
+    ViewCandidates c = r.candidates;
+    RefinementOptions ro;
+    ro.steps = 5;
+    ro.threads = threads;
+    const RefinementStats st = refine_greedy(scene, scanner, MeasurementSpec{}, c, ro);
+    return std::pair(std::move(c), st);
+  };
+  const auto [one, st1] = refine(1);
+  ASSERT_GT(one.views.size(), r.candidates.views.size()) << "no climb moved";
+  for (int threads : {2, 3, 8}) {
+    SCOPED_TRACE(threads);
+    const auto [many, st] = refine(threads);
+    EXPECT_TRUE(many.visibility == one.visibility);
+    ASSERT_EQ(many.views.size(), one.views.size());
+    for (std::size_t j = 0; j < one.views.size(); ++j) {
+      EXPECT_EQ(many.views[j].position, one.views[j].position) << j;
+      EXPECT_EQ(many.views[j].orientation.coeffs(), one.views[j].orientation.coeffs()) << j;
+    }
+    EXPECT_EQ(st.rays_cast, st1.rays_cast);
+    EXPECT_EQ(st.views_simulated, st1.views_simulated);
+    EXPECT_EQ(st.views_bounded, st1.views_bounded);
+    EXPECT_EQ(st.improved, st1.improved);
+    EXPECT_EQ(st.steps, st1.steps);
+  }
+}
+
 TEST_F(CavityBoxRefinement, RaceIsTheSameAsClimbingEveryStartOnItsOwnGain) {
   // The race's last rounds ask for more than the best start's gain; a plain race (every round
   // asks only for more than its own climb's gain, every start compared at the end) must end with
