@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 
 #include "sightline/core/error.hpp"
@@ -187,14 +188,13 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
   sim_options.cancel = options.cancel;
   // Perturbations are scored against the still-uncovered scored points only (their gain is all a
   // step needs); the poses a climb moves to are then simulated fully and become candidates.
-  SimulationOptions masked = sim_options;  // on the step's scored uncovered points
   // A race's climbs share the threads: each of them simulates on its share.
-  SimulationOptions race_options = masked;
+  SimulationOptions race_options = sim_options;  // on the step's scored uncovered points
   race_options.threads =
       std::max(1, resolve_threads(options.threads) / std::max(1, options.starts));
-  std::vector<std::uint8_t> unmasked(m, 0);  // the complement of `uncovered`
-  SimulationOptions rest_options = sim_options;
-  rest_options.point_mask = unmasked;
+  SimulationOptions lead_options = sim_options;  // on the step's scored uncovered points
+  std::vector<std::uint8_t> unmasked(m, 0);      // the complement of `uncovered`
+  SimulationOptions rest_options = sim_options;  // on the other points
   std::vector<std::uint32_t> merged;
   std::vector<std::size_t> gain_bound;           // per column: at least its new coverage
   auto new_coverage = [&](std::size_t column) {  // true gain: points of the column not covered
@@ -301,8 +301,11 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     ++st.steps;
     for (std::size_t i = 0; i < m; ++i) uncovered[i] = (!covered[i] && scored[i]) ? 1 : 0;
     const PointSubset step_points(scene, uncovered, options.threads);  // scored by every round
-    masked.subset = &step_points;
     race_options.subset = &step_points;
+    lead_options.subset = &step_points;
+    for (std::size_t i = 0; i < m; ++i) unmasked[i] = uncovered[i] ? 0 : 1;
+    const PointSubset rest_points(scene, unmasked, options.threads);  // the moves' other points
+    rest_options.subset = &rest_points;
 
     // A race: each start climbs race_rounds rounds; the leader (largest gain, ties: the better
     // ranked start) climbs on to the end. One start: a single climb. The starts climb side by
@@ -334,26 +337,46 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     }
     Climb lead = std::move(race[leader]);
     lead.views_cast = lead.views_bounded = lead.rays_cast = 0;
-    while (!lead.done(options)) climb_round(lead, 0, masked);
+    // Every pose the leader moves to becomes a candidate, simulated on all points: its measured
+    // masked points are known from the climb, so only the other points are simulated, each pose
+    // as a task handed to the helper threads as soon as the leader is there, while the leader
+    // climbs on (a thread the leader's short rounds leave idle takes them up).
+    struct Rest {
+      std::vector<std::uint32_t> others;
+      std::size_t rays = 0;
+    };
+    std::deque<Rest> rest;  // per move (stable while the moves' simulations write to it)
+    run_with_helpers(options.threads, [&](const Spawn& spawn) {
+      const auto simulate_moves = [&] {
+        while (rest.size() < lead.moves.size()) {
+          Rest* out = &rest.emplace_back();
+          const Pose pose = lead.moves[rest.size() - 1];
+          spawn([&, out, pose] {
+            const SimulationResult sim = simulate_views(scene, scanner, {&pose, 1}, rest_options);
+            const auto column = sim.visibility.column(0);
+            out->others.assign(column.begin(), column.end());
+            out->rays = sim.rays_cast;
+          });
+        }
+      };
+      simulate_moves();
+      while (!lead.done(options)) {
+        climb_round(lead, 0, lead_options);
+        simulate_moves();
+      }
+    });
     st.views_simulated += lead.views_cast;
     st.views_bounded += lead.views_bounded;
     st.rays_cast += lead.rays_cast;
-
-    if (!lead.moves.empty()) {
-      // Every pose the leader moved to becomes a candidate, simulated on all points: its measured
-      // masked points are known from the climb, so only the other points are simulated now.
-      for (std::size_t i = 0; i < m; ++i) unmasked[i] = uncovered[i] ? 0 : 1;
-      SimulationResult rest = simulate_views(scene, scanner, lead.moves, rest_options);
-      st.rays_cast += rest.rays_cast;
-      st.views_simulated += lead.moves.size();
-      candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
-      for (std::size_t v = 0; v < lead.moves.size(); ++v) {
-        const auto others = rest.visibility.column(v);
-        const auto& known = lead.move_measured[v];
-        merged.resize(others.size() + known.size());
-        std::merge(others.begin(), others.end(), known.begin(), known.end(), merged.begin());
-        candidates.visibility.append_column(merged);
-      }
+    candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
+    for (std::size_t v = 0; v < lead.moves.size(); ++v) {
+      const auto& others = rest[v].others;
+      const auto& known = lead.move_measured[v];
+      merged.resize(others.size() + known.size());
+      std::merge(others.begin(), others.end(), known.begin(), known.end(), merged.begin());
+      candidates.visibility.append_column(merged);
+      st.rays_cast += rest[v].rays;
+      ++st.views_simulated;
     }
     // The step's view is the column of largest true new coverage (ties: lowest index), as the
     // greedy evaluation will pick it: the climbs compared sampled gains, which can disagree.

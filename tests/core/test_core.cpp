@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "sightline/core/error.hpp"
 #include "sightline/core/geometry.hpp"
@@ -58,6 +61,63 @@ TEST(Parallel, CoversEveryIndexOnce) {
     for (std::size_t i = b; i < e; ++i) hits[i] += 1;
   });
   for (int h : hits) ASSERT_EQ(h, 1);
+}
+
+TEST(Parallel, HelpersRunEveryTaskOnceBesideMain) {
+  for (int threads : {1, 2, 4}) {
+    SCOPED_TRACE(threads);
+    std::vector<int> done(200, 0);
+    run_with_helpers(threads, [&](const Spawn& spawn) {
+      for (std::size_t i = 0; i < done.size(); ++i) {
+        spawn([&done, i] { done[i] += 1; });
+        // main may run parallel loops of its own meanwhile (isolated from the tasks)
+        std::atomic<std::size_t> covered{0};
+        parallel_for(64, threads, [&](std::size_t b, std::size_t e) { covered += e - b; });
+        ASSERT_EQ(covered.load(), 64u);
+      }
+    });
+    for (int d : done) ASSERT_EQ(d, 1);
+  }
+  // One thread: the tasks run after main, in the order spawned.
+  std::vector<int> order;
+  bool main_returned = false;
+  run_with_helpers(1, [&](const Spawn& spawn) {
+    for (int i = 0; i < 5; ++i)
+      spawn([&order, &main_returned, i] {
+        EXPECT_TRUE(main_returned);
+        order.push_back(i);
+      });
+    main_returned = true;
+  });
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 2, 3, 4}));
+}
+
+TEST(Parallel, HelpersRethrowTheFirstErrorAfterTheTasks) {
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    std::atomic<int> finished{0};
+    const auto slow = [&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      ++finished;
+    };
+    EXPECT_THROW(run_with_helpers(threads,
+                                  [&](const Spawn& spawn) {
+                                    for (int i = 0; i < 4; ++i) spawn(slow);
+                                    spawn([] { throw Error("task failed"); });
+                                  }),
+                 Error);
+    EXPECT_THROW(run_with_helpers(threads,
+                                  [&](const Spawn& spawn) {
+                                    spawn(slow);
+                                    throw Error("main failed");
+                                  }),
+                 Error);
+    // Every task that ran did so before its call returned: none touches `finished` later.
+    const int seen = finished.load();
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    EXPECT_EQ(finished.load(), seen);
+    EXPECT_LE(seen, 5);
+  }
 }
 
 TEST(AtomicFile, FailureLeavesNoFile) {
