@@ -330,13 +330,15 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
     for (std::size_t s = 1; s < starts; ++s) {
       if (race[s].gain > race[leader].gain) leader = s;
     }
-    for (const Climb& c : race) {
+    const auto count_rounds = [&](const Climb& c) {
       st.views_simulated += c.views_cast;
       st.views_bounded += c.views_bounded;
       st.rays_cast += c.rays_cast;
+    };
+    for (std::size_t s = 0; s < starts; ++s) {
+      if (s != leader) count_rounds(race[s]);  // the leader's rounds count when it is done
     }
     Climb lead = std::move(race[leader]);
-    lead.views_cast = lead.views_bounded = lead.rays_cast = 0;
     // Every pose the leader moves to becomes a candidate, simulated on all points: its measured
     // masked points are known from the climb, so only the other points are simulated, each pose
     // as a task handed to the helper threads as soon as the leader is there, while the leader
@@ -365,9 +367,7 @@ RefinementStats refine_greedy(const SimulationScene& scene, const ScannerModel& 
         simulate_moves();
       }
     });
-    st.views_simulated += lead.views_cast;
-    st.views_bounded += lead.views_bounded;
-    st.rays_cast += lead.rays_cast;
+    count_rounds(lead);
     candidates.views.insert(candidates.views.end(), lead.moves.begin(), lead.moves.end());
     for (std::size_t v = 0; v < lead.moves.size(); ++v) {
       const auto& others = rest[v].others;

@@ -249,10 +249,10 @@ TEST_F(CavityBoxRefinement, SameCandidatesAndStatisticsOnAnyThreadCount) {
 }
 
 TEST_F(CavityBoxRefinement, RaceIsTheSameAsClimbingEveryStartOnItsOwnGain) {
-  // The race's last rounds ask for more than the best start's gain; a plain race (every round
-  // asks only for more than its own climb's gain, every start compared at the end) must end with
-  // the same leaders, hence the same poses. Reference: the plain refinement, written out here, on
-  // every point (sample 1), several steps, for several race shapes.
+  // The race's last rounds ask for more than the better ranked starts' gains; a plain race (every
+  // round asks only for more than its own climb's gain, every start compared at the end) must end
+  // with the same leaders, hence the same poses. Reference: the plain refinement, written out here,
+  // on every point (sample 1), several steps, for several race shapes.
   int rivals_led = 0;
   for (const auto& [starts, race_rounds] : {std::pair(4, 2), std::pair(8, 1), std::pair(6, 3)}) {
     SCOPED_TRACE(testing::Message() << starts << " starts, " << race_rounds << " rounds");
